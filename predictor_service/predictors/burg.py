@@ -15,12 +15,36 @@ section 7.4, and Brockwell & Davis, *Introduction to Time Series and Forecasting
 The order is chosen by an information criterion over 1..p_max: AIC = N ln sigma_p^2 + 2p
 (Akaike 1974), its small-sample correction AICc, FPE = sigma_p^2 (N+p+1)/(N-p-1) (Akaike
 1969) or BIC = N ln sigma_p^2 + p ln N (Schwarz 1978); Brockwell & Davis section 5.5.2.
+The default is the generalised criterion GAIC_alpha = N ln sigma_p^2 + alpha p of Bhansali &
+Downham ("Some properties of the order of an autoregressive model selected by a
+generalization of Akaike's FPE criterion", Biometrika 64, 1977) with alpha = 1: AIC (alpha =
+2) is tuned to the one-step error and picks orders too low for the 10-20 s leads of a
+narrow-band sea, which need the long memory (Bhansali, "Asymptotically efficient
+autoregressive model selection for multistep prediction", Ann. Inst. Stat. Math. 48, 1996).
 
-Online cost: the window lives in a ring buffer; every ``refit_s`` of grid time the model is
-refitted (O(N p_max)), and the forecast matrix of companion powers and the psi-weight
-interval are precomputed once per refit, so a forecast is one (n x p) matrix-vector product
--- amortised O(1) per sample.  For a Gaussian sea the iterated high-order AR forecast is
-close to the optimal (Kolmogorov-Wiener) linear predictor.
+Two orders, combined per lead.  One Burg recursion gives every order at once, so each refit
+keeps two models: a *short* one (AIC over up to ``short_memory_s`` = 50 s of lags) and a
+*long* one (GAIC_1 over up to ``memory_s`` = 120 s).  The long memory is what a narrow-band
+sea (beam-sea roll) needs at 10-20 s leads; on a broad-band sea the extra coefficients only
+add estimation noise at the leads with little skill.  The forecast at lead k is
+
+    x_hat_k = s_k + w_k (l_k - s_k),   w_k = clip(E[e_s,k D_k] / E[D_k^2], 0, 1)
+
+with s, l the two models' forecasts, D = l - s and e_s = actual - s: the minimum-MSE weight
+of two forecasts (Bates & Granger, "The combination of forecasts", Oper. Res. Q. 20, 1969),
+estimated from the predictor's own *out-of-sample* errors -- every ``score_every_s`` it
+forecasts with the models of the moment and scores those forecasts as the data arrive
+(exponential weighting, time constant ``combine_tau_s``); until ``combine_min`` errors
+exist at a lead, w = 1/2.  Measured (``benchmarks/predictors.py`` seas, RMSE / floor, worst
+lead): the short model alone 1.06-1.21, the long alone 1.08-1.13, the combination
+1.06-1.13 -- on each sea about the better of the two.
+
+Online cost: the window lives in a ring buffer; every ``refit_s`` of grid time the models
+are refitted (O(N p_max)), and the forecast matrices of companion powers and the
+psi-weight intervals are precomputed once per refit, so a forecast is two (n x p)
+matrix-vector products -- amortised O(1) per sample, as is the scoring (O(n) per sample).
+For a Gaussian sea the iterated high-order AR forecast is close to the optimal
+(Kolmogorov-Wiener) linear predictor.
 """
 
 from __future__ import annotations
@@ -33,7 +57,7 @@ from ._ar import ar_forecast_matrix, ar_forecast_std, ar_iterate
 from ._online import GridPredictor
 from ._sampling import WindowBuffer
 
-CRITERIA = ("aic", "aicc", "bic", "fpe")
+CRITERIA = ("gaic", "aic", "aicc", "bic", "fpe")
 
 
 def burg(x: np.ndarray, p_max: int) -> tuple[list[np.ndarray], np.ndarray]:
@@ -70,11 +94,17 @@ def burg(x: np.ndarray, p_max: int) -> tuple[list[np.ndarray], np.ndarray]:
     return coefs, sig2
 
 
-def select_order(sigma2: np.ndarray, n: int, criterion: str = "aic") -> int:
-    """Order minimising the information criterion (see the module docstring)."""
+def select_order(sigma2: np.ndarray, n: int, criterion: str = "aic", alpha: float = 1.0) -> int:
+    """Order minimising the information criterion (see the module docstring).
+
+    ``sigma2[k]`` is the innovation variance of order k; ``alpha`` is the per-parameter
+    penalty of ``"gaic"`` (2 would be AIC).
+    """
     p = np.arange(sigma2.size)
     s2 = np.maximum(sigma2, np.finfo(float).tiny)
-    if criterion == "aic":
+    if criterion == "gaic":
+        c = n * np.log(s2) + alpha * p
+    elif criterion == "aic":
         c = n * np.log(s2) + 2 * p
     elif criterion == "aicc":
         c = n * np.log(s2) + 2 * p * n / np.maximum(n - p - 1, 1)
@@ -88,31 +118,51 @@ def select_order(sigma2: np.ndarray, n: int, criterion: str = "aic") -> int:
 
 
 class BurgPredictor(GridPredictor):
-    """AR by Burg's method on a sliding window, order by an information criterion.
+    """AR by Burg's method on a sliding window: a short and a long model, combined per lead.
 
     Parameters
     ----------
     window_s : float
         Length of the sliding fit window, s (default 1800 s: 3600 samples on the 2 Hz
-        grid -- the usual length of a stationary sea-state record -- so orders up to ~100
-        cost a few per cent of estimation loss).  Measured on the generator's seas (SS5/SS7
-        at 150 deg, SS6 at 90 deg, 20 kn, 2 % noise, 3600 s, forecasts after 300 s), the
-        RMSE / floor ratio at 1-20 s was 1.06-1.28 with (900 s, p_max 60) and 1.05-1.13
-        with (1800 s, p_max 100).
+        grid -- the usual length of a stationary sea-state record).
     min_window_s : float
         Data needed before the first fit, s (default 120 s); the fit then uses whatever
         the window holds.
     refit_s : float
-        Grid time between refits, s (default 10 s; a refit costs O(N p_max) ~ 2 ms).
-    p_max : int
-        Highest order tried (default 100 = 50 s of memory on the 2 Hz grid: long memory
-        is what narrow-band seas reward at long leads); capped at N/10 of the data in the
-        window.
+        Grid time between refits, s (default 10 s; a refit costs O(N p_max)).
+    memory_s : float
+        Longest memory of the long model, s: p_max = memory_s / grid step (default 120 s =
+        240 lags on the 2 Hz grid, the floor's window).  Measured on the generator's seas
+        (SS7 beam roll, the narrowest band, 3600 s record, forecasts after 300 s), RMSE /
+        floor at 20 s: 1.225 with 50 s of memory and AIC, 1.184 with 120 s and AIC, 1.125
+        with 120 s and GAIC_1.
+    p_max : int, optional
+        Highest order of the long model, in grid steps; overrides ``memory_s``.
     criterion : str
-        ``"aic"`` (default), ``"aicc"``, ``"bic"`` or ``"fpe"``.
+        The long model's criterion: ``"gaic"`` (default, with ``alpha``), ``"aic"``,
+        ``"aicc"``, ``"bic"`` or ``"fpe"``.
+    alpha : float
+        Penalty per coefficient of ``"gaic"`` (default 1.0; see the module docstring).
+    short_memory_s : float
+        Longest memory of the short model, s (default 50 s).
+    short_criterion : str
+        The short model's criterion (default ``"aic"``).
+    combine : bool
+        Combine the two models per lead (default True); False forecasts with the long
+        model alone.
+    combine_tau_s : float
+        Time constant of the exponential weighting of the scored errors, s (default 600 s).
+    combine_min : int
+        Scored errors at a lead before its weight is estimated (default 20; w = 1/2 before).
+    score_every_s : float
+        Grid time between the internal forecasts that are scored, s (default 2 s).
+    max_order_fraction : float
+        Both orders are also capped at this fraction of the samples in the window (default
+        0.2: a young window gets shorter models; 0.1 and 0.33 were worse early on).
     horizon_max_s : float
-        Longest lead for which the forecast matrix is precomputed, s (default 30 s);
-        longer requests are iterated directly.
+        Longest lead for which the forecast matrices are precomputed (and the weights
+        estimated), s (default 30 s); longer requests are iterated directly and use the
+        last lead's weight.
     warmup_s : float
         Defaults to ``min_window_s``.
     model_dt_s, max_gap_s : see :class:`~._online.GridPredictor`.
@@ -126,71 +176,189 @@ class BurgPredictor(GridPredictor):
         window_s: float = 1800.0,
         min_window_s: float = 120.0,
         refit_s: float = 10.0,
-        p_max: int = 100,
-        criterion: str = "aic",
+        memory_s: float = 120.0,
+        p_max: int | None = None,
+        criterion: str = "gaic",
+        alpha: float = 1.0,
+        short_memory_s: float = 50.0,
+        short_criterion: str = "aic",
+        combine: bool = True,
+        combine_tau_s: float = 600.0,
+        combine_min: int = 20,
+        score_every_s: float = 2.0,
+        max_order_fraction: float = 0.2,
         horizon_max_s: float = 30.0,
         warmup_s: float | None = None,
         **kw,
     ):
-        for label, v in (("window_s", window_s), ("min_window_s", min_window_s), ("refit_s", refit_s), ("horizon_max_s", horizon_max_s)):
-            if not (math.isfinite(v) and v > 0):
+        for label, v in (("window_s", window_s), ("min_window_s", min_window_s), ("refit_s", refit_s),
+                         ("horizon_max_s", horizon_max_s), ("memory_s", memory_s),
+                         ("short_memory_s", short_memory_s), ("combine_tau_s", combine_tau_s),
+                         ("score_every_s", score_every_s)):
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ValueError(f"{label} must be a positive number, got {v!r}")
         if min_window_s > window_s:
             raise ValueError(f"min_window_s ({min_window_s}) must not exceed window_s ({window_s})")
-        if int(p_max) != p_max or p_max < 1:
+        if p_max is not None and (int(p_max) != p_max or p_max < 1):
             raise ValueError(f"p_max must be a positive integer, got {p_max!r}")
-        if criterion not in CRITERIA:
-            raise ValueError(f"criterion must be one of {CRITERIA}, got {criterion!r}")
+        if not (math.isfinite(max_order_fraction) and 0 < max_order_fraction < 1):
+            raise ValueError(f"max_order_fraction must be in (0, 1), got {max_order_fraction!r}")
+        if not (math.isfinite(alpha) and alpha >= 0):
+            raise ValueError(f"alpha must be a non-negative number, got {alpha!r}")
+        for label, c in (("criterion", criterion), ("short_criterion", short_criterion)):
+            if c not in CRITERIA:
+                raise ValueError(f"{label} must be one of {CRITERIA}, got {c!r}")
+        if int(combine_min) != combine_min or combine_min < 1:
+            raise ValueError(f"combine_min must be a positive integer, got {combine_min!r}")
         self.window_s = float(window_s)
         self.min_window_s = float(min_window_s)
         self.refit_s = float(refit_s)
-        self.p_max = int(p_max)
+        self.memory_s = float(memory_s)
+        self._p_max_param = None if p_max is None else int(p_max)
         self.criterion = criterion
+        self.alpha = float(alpha)
+        self.short_memory_s = float(short_memory_s)
+        self.short_criterion = short_criterion
+        self.combine = bool(combine)
+        self.combine_tau_s = float(combine_tau_s)
+        self.combine_min = int(combine_min)
+        self.score_every_s = float(score_every_s)
+        self.max_order_fraction = float(max_order_fraction)
         self.horizon_max_s = float(horizon_max_s)
         super().__init__(warmup_s=min_window_s if warmup_s is None else warmup_s, **kw)
 
     def _init_model(self) -> None:
         self._win: WindowBuffer | None = None  # allocated once the grid step is known
         self._since_fit = 0
-        self._a: np.ndarray | None = None  # fitted coefficients
+        self._a: np.ndarray | None = None  # long model's coefficients
+        self._a_s: np.ndarray | None = None  # short model's coefficients
         self._mu = 0.0
         self._sig2 = 0.0
-        self._M: np.ndarray | None = None  # forecast matrix (n_pre, p)
+        self._sig2_s = 0.0
+        self._M: np.ndarray | None = None  # long model's forecast matrix (n_pre, p)
+        self._M_s: np.ndarray | None = None  # short model's (n_pre, p_s)
         self._std: np.ndarray | None = None  # model std at grid leads 1..n_pre
+        self._std_s: np.ndarray | None = None
+        self._n_pre = 0
+        # out-of-sample scoring of the two models (module docstring)
+        self._j = 0  # grid samples learnt
+        self._q_idx: np.ndarray | None = None  # issue index of each pending forecast pair
+        self._q_s = self._q_l = None  # (Q, n_pre) pending forecasts of the two models
+        self._q_next = 0
+        self._A = self._B = self._cnt = None  # (n_pre,) weighted sums e_s D, D^2; counts
+        self._every = 1  # grid steps between internal forecasts (set once dt is known)
+        self._lam = 1.0  # per-update forgetting factor of the scores
+
+    @property
+    def p_max(self) -> int:
+        """Highest order of the long model (grid steps): ``p_max`` if given, else memory_s / step."""
+        if self._p_max_param is not None:
+            return self._p_max_param
+        return max(int(round(self.memory_s / self.dt)), 1)
+
+    @property
+    def p_max_short(self) -> int:
+        """Highest order of the short model (grid steps)."""
+        return max(min(int(round(self.short_memory_s / self.dt)), self.p_max), 1)
 
     @property
     def order(self) -> int:
-        """Order of the current fit (0 before the first fit)."""
+        """Order of the current long model (0 before the first fit)."""
         return 0 if self._a is None else self._a.size
 
     @property
+    def short_order(self) -> int:
+        """Order of the current short model (0 before the first fit)."""
+        return 0 if self._a_s is None else self._a_s.size
+
+    @property
     def coefficients(self) -> np.ndarray:
-        """Current AR coefficients a_1..a_p (a copy; empty before the first fit)."""
+        """Current long-model AR coefficients a_1..a_p (a copy; empty before the first fit)."""
         return np.zeros(0) if self._a is None else self._a.copy()
+
+    @property
+    def weights(self) -> np.ndarray:
+        """Weight w_k of the long model at grid leads 1..n_pre (module docstring; a copy)."""
+        if self._A is None:
+            return np.zeros(0)
+        if not self.combine:
+            return np.ones(self._n_pre)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            w = np.clip(self._A / self._B, 0.0, 1.0)
+        return np.where((self._cnt >= self.combine_min) & np.isfinite(w), w, 0.5)
 
     def _window_n(self) -> int:
         return max(int(round(self.window_s / self.dt)), 8)
 
+    def _setup(self) -> None:
+        self._win = WindowBuffer(self._window_n())
+        n = self._n_pre = int(math.ceil(self.horizon_max_s / self.dt)) + 3
+        every = max(int(round(self.score_every_s / self.dt)), 1)
+        q = n // every + 2
+        self._every = every
+        self._q_idx = np.full(q, -(10**9), dtype=np.int64)
+        self._q_s = np.zeros((q, n))
+        self._q_l = np.zeros((q, n))
+        self._A, self._B, self._cnt = np.zeros(n), np.zeros(n), np.zeros(n, dtype=np.int64)
+        self._lam = math.exp(-every * self.dt / self.combine_tau_s)  # one update per lead per issue
+
     def _learn(self, x: float) -> None:
         if self._win is None:
-            self._win = WindowBuffer(self._window_n())
+            self._setup()
         self._win.append(x)
+        self._j += 1
+        if self.combine:
+            self._score(x)
         self._since_fit += 1
         enough = len(self._win) * self.dt >= self.min_window_s
         if enough and (self._a is None or self._since_fit * self.dt >= self.refit_s):
             self._refit()
+        if self.combine and self._a is not None and self._j % self._every == 0:
+            self._issue_internal()
+
+    def _score(self, x: float) -> None:
+        """Score the pending forecast pairs at the lead this sample completes."""
+        k = self._j - self._q_idx  # lead (grid steps) of this sample for each pending pair
+        live = (k >= 1) & (k <= self._n_pre)
+        if not live.any():
+            return
+        q, kk = np.flatnonzero(live), k[live] - 1
+        s, l = self._q_s[q, kk], self._q_l[q, kk]
+        d = l - s
+        lam = self._lam
+        self._A[kk] = lam * self._A[kk] + (x - s) * d
+        self._B[kk] = lam * self._B[kk] + d * d
+        self._cnt[kk] += 1
+
+    def _issue_internal(self) -> None:
+        h = self._win.last(min(self._win_hist_len(), len(self._win)))
+        r = self._q_next
+        self._q_next = (r + 1) % self._q_idx.size
+        self._q_idx[r] = self._j
+        self._q_s[r] = self._mu + self._M_s @ (h[h.size - self._a_s.size :] - self._mu)
+        self._q_l[r] = self._mu + self._M @ (h[h.size - self._a.size :] - self._mu)
+
+    def _win_hist_len(self) -> int:
+        return max(self.order, self.short_order)
 
     def _refit(self) -> None:
         w = self._win.view()
         self._since_fit = 0
         mu = float(w.mean())
-        p_max = min(self.p_max, max(1, w.size // 10))
+        cap = max(1, int(w.size * self.max_order_fraction))
+        p_max = min(self.p_max, cap)
         coefs, sig2 = burg(w - mu, p_max)
-        p = select_order(sig2[1:], w.size, self.criterion) + 1  # at least order 1
-        self._a, self._mu, self._sig2 = coefs[p], mu, float(sig2[p])
-        n_pre = int(math.ceil(self.horizon_max_s / self.dt)) + 3
+        p = select_order(sig2[1 : p_max + 1], w.size, self.criterion, self.alpha) + 1
+        ps_max = min(self.p_max_short, cap)
+        ps = select_order(sig2[1 : ps_max + 1], w.size, self.short_criterion, self.alpha) + 1
+        self._a, self._sig2 = coefs[p], float(sig2[p])
+        self._a_s, self._sig2_s = coefs[ps], float(sig2[ps])
+        self._mu = mu
+        n_pre = self._n_pre
         self._M = ar_forecast_matrix(self._a, n_pre)
         self._std = ar_forecast_std(self._a, self._sig2, n_pre)
+        self._M_s = ar_forecast_matrix(self._a_s, n_pre)
+        self._std_s = ar_forecast_std(self._a_s, self._sig2_s, n_pre)
 
     def _model_ready(self) -> bool:
         return self._a is not None
@@ -202,9 +370,19 @@ class BurgPredictor(GridPredictor):
         return self._win.last(min(self.p_max, len(self._win)))
 
     def _forecast_hist(self, hist: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-        a = self._a
-        p = a.size
-        hist = hist[hist.size - p :] - self._mu
-        if n <= self._M.shape[0]:
-            return self._mu + self._M[:n] @ hist, self._std[:n].copy()
-        return self._mu + ar_iterate(a, hist, n), ar_forecast_std(a, self._sig2, n)
+        a, a_s, mu = self._a, self._a_s, self._mu
+        h_l = hist[hist.size - a.size :] - mu
+        if n <= self._n_pre:
+            long_, std_l = self._M[:n] @ h_l, self._std[:n]
+        else:
+            long_, std_l = ar_iterate(a, h_l, n), ar_forecast_std(a, self._sig2, n)
+        if not self.combine:
+            return mu + long_, std_l.copy()
+        h_s = hist[hist.size - a_s.size :] - mu
+        if n <= self._n_pre:
+            short, std_s = self._M_s[:n] @ h_s, self._std_s[:n]
+        else:
+            short, std_s = ar_iterate(a_s, h_s, n), ar_forecast_std(a_s, self._sig2_s, n)
+        w = self.weights
+        w = w[:n] if n <= w.size else np.concatenate((w, np.full(n - w.size, w[-1])))
+        return mu + short + w * (long_ - short), std_s + w * (std_l - std_s)
