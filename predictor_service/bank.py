@@ -23,7 +23,10 @@ from the last ``score_window_s``:
    lead k is m_k + w_k (s_k - m_k), m the ``mean`` baseline's forecast and s the chosen
    method's, with the minimum-MSE combination weight of the two forecasts estimated from
    their recent errors (Bates & Granger 1969, Oper. Res. Q. 20:451, for two forecasts)
-   clipped to [0, 1]:  w_k = -E[e_m d] / E[d²], d = e_s - e_m, e = actual - forecast.
+   clipped to [0, 1]:  w_k = -E[e_m d] / E[d²], d = e_s - e_m, e = actual - forecast,
+   pulled toward 1 by a James-Stein factor of its jackknife standard error
+   (:func:`_shrink_weight`: at 20 s the raw estimate from 600-1800 s of errors scatters
+   0.4-1.0 where its hindsight value is 0.95, which cost 1 % of RMSE).
    Where the chosen method has clearly more skill than the mean w_k = 1; where it has
    none w_k -> 0 and the mean is published.  ``shrunk[k]`` marks w_k < 0.9 (published
    value moved by more than 10 % of the way toward the mean).  A weight, unlike a hard
@@ -171,6 +174,9 @@ class WindowStats:
 
 #: ``shrunk`` marks leads whose combination weight is below this.
 SHRUNK_BELOW = 0.9
+#: Time constant of the exponential weighting (by age) of the errors behind the shrink
+#: weight, s: a predictor's early forecasts are worse than its present ones.
+SHRINK_TAU_S = 600.0
 
 
 class _Ring:
@@ -290,6 +296,8 @@ class ChannelBank:
         self._imean = self.names.index(MEAN)
         self.n_lead = n_steps(config.horizon_s, config.step_s)
         self.lead_s = config.step_s * np.arange(1, self.n_lead + 1)
+        #: scored forecasts per jackknife block of the shrink weight: two horizons of issues
+        self._block_rows = max(int(round(2.0 * config.horizon_s / config.issue_interval_s)), 1)
         hz = config.horizon_s
         self.windows_s = tuple(sorted({min(w, hz) for w in EPRIME_WINDOWS_S} | {hz}))
         self._win_n = [max(5, int(round(w / config.step_s))) for w in self.windows_s]
@@ -535,12 +543,12 @@ class ChannelBank:
         else:
             d = e_s - e_m
             ok = np.isfinite(d)
-            dd = np.where(ok, d * d, 0.0).sum(axis=0)
-            md = np.where(ok, e_m * d, 0.0).sum(axis=0)
-            with np.errstate(invalid="ignore", divide="ignore"):
-                w = np.clip(-md / dd, 0.0, 1.0)  # minimum-MSE weight of two forecasts
+            t_rows = self._s_t[st.skill_rows]
+            age = (t_rows[-1] - t_rows) if t_rows.size else t_rows
+            wt = np.exp(-age / SHRINK_TAU_S)[:, None]  # the predictor improves as it learns
+            w = _shrink_weight(np.where(ok, -e_m * d * wt, 0.0), np.where(ok, d * d * wt, 0.0),
+                               self._block_rows)
             w = np.where(ok.sum(axis=0) >= self.config.min_scored, w, 0.0)
-            w = np.where(np.isfinite(w), w, 1.0)  # dd = 0: identical forecasts
         e_c = e_m + w[None, :] * (e_s - e_m)
         ok = np.isfinite(e_c)
         cnt = ok.sum(axis=0)
@@ -681,6 +689,41 @@ def _finite(x: np.ndarray, fallback: np.ndarray | float) -> np.ndarray:
     fb = np.broadcast_to(np.asarray(fallback, dtype=np.float64), x.shape)
     out = np.where(np.isfinite(x), x, fb)
     return np.where(np.isfinite(out), out, 0.0)
+
+
+def _shrink_weight(md: np.ndarray, dd: np.ndarray, block: int) -> np.ndarray:
+    """Weight of the chosen forecast against the mean at each lead (module docstring, 2).
+
+    ``md`` = -e_m d and ``dd`` = d² per scored forecast (rows oldest first) and lead.  The
+    Bates-Granger estimate w_hat = sum md / sum dd is pulled toward 1 -- an efficient forecast
+    (the conditional mean) gains nothing from the unconditional mean, so 1 is the prior -- by
+    the positive-part James-Stein factor of its deviation:
+
+        w = 1 - (1 - w_hat) max(0, 1 - se² / (1 - w_hat)²)
+
+    with se the delete-one-block jackknife standard error of w_hat over blocks of ``block``
+    consecutive forecasts (overlapping 20 s errors issued 1 s apart are correlated, so single
+    forecasts are not independent; Kuensch, Ann. Stat. 17, 1989).  Where the method clearly
+    lacks skill (1 - w_hat >> se) this is the plain estimate; where the evidence against
+    w = 1 is within noise the weight stays near 1.  Clipped to [0, 1]; 1 where dd = 0.
+    """
+    n = md.shape[0]
+    s_md, s_dd = md.sum(axis=0), dd.sum(axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        w_hat = s_md / s_dd
+    nb = n // block if block > 0 else 0
+    if nb >= 2:
+        cut = n - nb * block  # drop the oldest remainder
+        b_md = md[cut:].reshape(nb, block, -1).sum(axis=1)
+        b_dd = dd[cut:].reshape(nb, block, -1).sum(axis=1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            loo = (s_md - b_md) / (s_dd - b_dd)  # (nb, n)
+            se2 = (nb - 1) / nb * np.sum((loo - loo.mean(axis=0)) ** 2, axis=0)
+            dev = 1.0 - w_hat
+            factor = np.clip(1.0 - se2 / (dev * dev), 0.0, 1.0)
+        w_hat = np.where(np.isfinite(factor), 1.0 - dev * factor, w_hat)
+    w = np.clip(w_hat, 0.0, 1.0)
+    return np.where(np.isfinite(w), w, 1.0)  # dd = 0: identical forecasts
 
 
 def _interval(p: Prediction, q05: np.ndarray | None, q95: np.ndarray | None):
