@@ -233,7 +233,7 @@ def main(argv=None) -> int:
                     help="run only these parts (repeatable)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--score-window-s", type=float, default=None,
-                    help="selection window (s); default: the engine's (120 s)")
+                    help="selection window (s); default: the engine's (1800 s)")
     ap.add_argument("--predictors", default=None,
                     help="comma-separated bank (default: the engine's), e.g. kam,vr,burg,wiener,mean,persistence")
     ap.add_argument("--json", default=str(ROOT / "benchmarks" / "results" / "predictors.json"))

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any, Mapping, Sequence
 
+from . import defaults
 from .bank import MEAN, BankConfig, ChannelBank
 from .messages import CHANNELS, ChannelForecast, ForecastMessage, MotionSample
 from .predictors.base import n_steps
@@ -62,16 +63,19 @@ class EngineConfig:
     horizon_s: float = 20.0
     step_s: float = 0.5
     issue_interval_s: float = 1.0
-    predictors: tuple[str, ...] = ("kam", "vr", "burg", "harmonic", "wiener", "mean", "persistence")
+    # "wiener" is not in the default bank (it stays available by name): with the two-order
+    # Burg it never was the best method on the benchmark seas and its picks cost selection.
+    predictors: tuple[str, ...] = defaults.PREDICTORS
     predictor_params: Mapping[str, Mapping[str, Any]] = field(
         default_factory=lambda: MappingProxyType({}))
     selector: str = "affine"
-    # 600 s, not 120 s: measured with benchmarks/predictors.py (SS4-7 x 2 headings x 3
-    # channels), rows within 1.10 x the optimal floor at every lead went from 4/24 (120 s)
-    # to 12/24 (600 s), and to 13/24 with "wiener" in the bank (worst 1.37 -> 1.22).
-    score_window_s: float = 600.0
+    # 1800 s (the usual stationary sea-state record, and the Burg window), measured with
+    # benchmarks/predictors.py (SS4-7 x 2 headings x 3 channels): a 120 s window put 4/24
+    # rows within 1.10 x the optimal floor at every lead, 600 s 13/24; with the two-order Burg
+    # a 600 s window lost 1-2 % of RMSE to picks of weaker methods that 1800 s avoids.
+    score_window_s: float = defaults.SCORE_WINDOW_S
     max_gap_s: float = 10.0
-    skill_window_s: float = 600.0
+    skill_window_s: float = defaults.SKILL_WINDOW_S
     channels: tuple[str, ...] = CHANNELS
 
     def __post_init__(self) -> None:

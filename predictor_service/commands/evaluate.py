@@ -24,6 +24,7 @@ import json
 import math
 import sys
 
+from .. import defaults
 from ..errors import InputError
 
 NAME = "evaluate"
@@ -42,12 +43,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "not counted (s, default 300)")
     parser.add_argument("--predictors", default=None,
                         help="comma-separated predictor names (default: the service's bank: "
-                             "kam,vr,burg,harmonic,wiener,mean,persistence)")
-    parser.add_argument("--score-window-s", type=float, default=600.0,
-                        help="window of matured scores the selector uses (s, default 600)")
-    parser.add_argument("--skill-window-s", type=float, default=600.0,
+                             f"{','.join(defaults.PREDICTORS)})")
+    parser.add_argument("--score-window-s", type=float, default=defaults.SCORE_WINDOW_S,
+                        help="window of matured scores the selector uses "
+                             f"(s, default {defaults.SCORE_WINDOW_S:g})")
+    parser.add_argument("--skill-window-s", type=float, default=defaults.SKILL_WINDOW_S,
                         help="window of matured errors the shrink weights and 90 %% intervals "
-                             "are estimated from (s, default 600)")
+                             f"are estimated from (s, default {defaults.SKILL_WINDOW_S:g})")
     parser.add_argument("--channels", default=None,
                         help="comma-separated channels (default: all in the file)")
     parser.add_argument("--json", metavar="OUT", default=None, help="write the results as JSON")

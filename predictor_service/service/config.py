@@ -22,9 +22,9 @@ Layout (all tables optional; the defaults serve one ship ``demo`` in zenoh peer 
     config_file = "zenoh.json5" # a native zenoh config (TLS, access control); keys above override it
 
     [engine]                    # predictor bank and selector (predictor_service.engine.EngineConfig)
-    predictors = ["kam", "vr", "burg", "harmonic", "wiener", "mean", "persistence"]
+    predictors = ["kam", "vr", "burg", "harmonic", "mean", "persistence"]
     selector = "affine"         # or "mse"
-    score_window_s = 600.0
+    score_window_s = 1800.0
     issue_interval_s = 1.0
     max_gap_s = 10.0            # a longer gap restarts warm-up
     [engine.predictor_params.kam]
@@ -69,6 +69,7 @@ import tomllib
 from dataclasses import dataclass, field, replace
 from typing import Any, Mapping
 
+from ..defaults import SCORE_WINDOW_S as _ENGINE_DEFAULT_WINDOW_S
 from ..errors import InputError
 from ..messages import CHANNELS
 
@@ -102,7 +103,7 @@ class EngineSettings:
     predictors: tuple[str, ...] | None = None       # None = the engine's default bank
     predictor_params: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     selector: str = "affine"
-    score_window_s: float = 600.0
+    score_window_s: float = _ENGINE_DEFAULT_WINDOW_S
     issue_interval_s: float = 1.0
     max_gap_s: float = 10.0
     channels: tuple[str, ...] = CHANNELS
@@ -342,7 +343,7 @@ def parse_config(data: Mapping[str, Any], path: str = "<config>") -> ServiceConf
         predictors=predictors,
         predictor_params={k: dict(v) for k, v in pp_raw.items()},
         selector=e.string("selector", "affine", choices=("affine", "mse")),
-        score_window_s=e.number("score_window_s", 600.0),
+        score_window_s=e.number("score_window_s", _ENGINE_DEFAULT_WINDOW_S),
         issue_interval_s=e.number("issue_interval_s", 1.0),
         max_gap_s=e.number("max_gap_s", 10.0),
         channels=channels)
