@@ -94,3 +94,35 @@ def test_bad_parameters_are_refused():
         make_predictor("burg", criterion="xyz")
     with pytest.raises(InputError, match="min_window_s"):
         make_predictor("burg", window_s=100.0, min_window_s=200.0)
+
+
+@pytest.mark.parametrize("seed", [2, 3])
+def test_long_memory_pays_on_a_narrow_band_sea(seed):
+    """Beam-sea roll in SS7 (the generator's narrowest band, 2 % sensor noise): the default
+    two-order model (120 s of memory, GAIC_1, combined with the short AIC model) forecasts
+    10-20 s ahead within 10 % of the exact finite-past optimum (floor from the generator's
+    autocovariance), and better than one AIC model of at most 50 s of memory."""
+    from predictor_service.optimal import floor_rmse
+    from predictor_service.sea import SensorNoise, synthesize
+
+    clean = synthesize(7, heading_deg=90.0, speed_kn=20.0, duration_s=10.0, rate_hz=2.0, seed=seed)
+    syn = synthesize(7, heading_deg=90.0, speed_kn=20.0, duration_s=2400.0, rate_hz=2.0, seed=seed,
+                     noise=SensorNoise(roll_deg=0.02 * clean.std("roll_deg")))
+    x = syn.record.channels["roll_deg"]
+    leads = np.array([5.0, 10.0, 20.0])
+    steps = np.rint(leads / DT).astype(int)
+    floor = floor_rmse(lambda lag: syn.autocovariance("roll_deg", lag), DT, 120.0, leads)
+
+    def ratio(**kw):
+        p = make_predictor("burg", **kw)
+        errs = []
+        for i, xi in enumerate(x):
+            p.update(i * DT, xi)
+            if i >= 1200 and i % 4 == 0 and i + steps[-1] < x.size:
+                errs.append(p.forecast(20.0, DT).mean[steps - 1] - x[i + steps])
+        return np.sqrt(np.mean(np.square(errs), axis=0)) / floor
+
+    default = ratio()
+    short = ratio(memory_s=50.0, criterion="aic", combine=False, max_order_fraction=0.1)
+    assert np.all(default <= 1.10), default
+    assert np.all(default < short) and default[-1] < 0.98 * short[-1], (default, short)

@@ -10,7 +10,7 @@ name            model                                                          m
 ==============  =============================================================  ==========
 ``kam``         AR(p), coefficients = Kalman-filter state (paper's KAM)        kam.py
 ``vr``          2nd-order Volterra series, kernels by RLS (paper's VR)         vr.py
-``burg``        AR by Burg's method on a sliding window, order by AIC          burg.py
+``burg``        AR by Burg's method, short + long order combined per lead       burg.py
 ``harmonic``    sum of sinusoids, amplitudes tracked by a Kalman filter        harmonic.py
 ``wiener``      finite-past Wiener predictor, direct least squares per lead    wiener.py
 ``esn``         echo-state network, readout by RLS, free-running forecast      esn.py
