@@ -49,18 +49,21 @@ class VolterraPredictor(GridPredictor):
     Parameters
     ----------
     m_linear : int
-        Memory of the linear kernel in grid steps (default 60 = 30 s at 2 Hz).
+        Memory of the linear kernel in grid steps (default 120 = 60 s at 2 Hz).
     m_quad : int
         Memory of the quadratic kernel (default 4 = 2 s; 10 quadratic terms; the
-        parameter count is 1 + m_linear + m_quad (m_quad + 1) / 2 = 71 by default).
+        parameter count is 1 + m_linear + m_quad (m_quad + 1) / 2 = 131 by default).
         On a synthetic JONSWAP sea (Tp 10 s, 2 % noise) (m_linear, m_quad) = (24, 6) gave
         NRMSE 0.20 / 0.67 / 0.88 at 1 / 5 / 10 s and (40, 4) gave 0.18 / 0.62 / 0.84: the
         linear memory matters more than the quadratic one on a near-Gaussian sea; on the
         generator's SS5/SS7 150 deg and SS6 90 deg pitch (3600 s) RMSE / floor at 1-20 s
-        fell from 1.08-1.21 with (40, 4, lam 0.999) to 1.05-1.13 with (60, 4, 0.9995).
+        fell from 1.08-1.21 with (40, 4, lam 0.999) to 1.05-1.13 with (60, 4, 0.9995); on
+        SS7 beam-sea roll (the narrowest band) from 1.11-1.33 with (60, 4, 0.9995) to
+        1.07-1.15 with (120, 4, 0.9998), and SS5 bow-sea pitch 1.02-1.09 -> 1.02-1.08
+        (the bank picks VR at times, so its long-lead accuracy matters).
     lam : float
-        RLS forgetting factor per grid step (default 0.9995: an effective memory of
-        1 / (1 - lam) = 2000 steps = 1000 s; 1.0 = no forgetting).
+        RLS forgetting factor per grid step (default 0.9998: an effective memory of
+        1 / (1 - lam) = 5000 steps = 2500 s; 1.0 = no forgetting).
     p0 : float
         Initial covariance of the kernels (normalised units, default 100: a weak prior).
     center, scale : float or None
@@ -73,7 +76,7 @@ class VolterraPredictor(GridPredictor):
         (default 30: never for a stationary near-Gaussian sea) re-normalises on the recent
         values and restarts the kernels (automatic normalisation only).
     warmup_s : float
-        Grid time learnt before ``ready``, s (default 90 s: about twice the parameter count
+        Grid time learnt before ``ready``, s (default 130 s: about twice the parameter count
         of samples after the normalisation is fixed).
     model_dt_s, max_gap_s : see :class:`~._online.GridPredictor`.
     """
@@ -83,15 +86,15 @@ class VolterraPredictor(GridPredictor):
     def __init__(
         self,
         *,
-        m_linear: int = 60,
+        m_linear: int = 120,
         m_quad: int = 4,
-        lam: float = 0.9995,
+        lam: float = 0.9998,
         p0: float = 100.0,
         center: float | None = None,
         scale: float | None = None,
         norm_s: float = 20.0,
         z_restart: float = 30.0,
-        warmup_s: float = 90.0,
+        warmup_s: float = 130.0,
         **kw,
     ):
         for label, v in (("m_linear", m_linear), ("m_quad", m_quad)):
