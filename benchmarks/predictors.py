@@ -19,17 +19,23 @@ It prints three tables and writes everything as JSON (default
     predictor can beat it).  Reported: RMSE_selected / RMSE_floor per lead for the
     affine-selected forecast (the published one), with the walk-forward evaluation of
     :mod:`predictor_service.evaluate` (default engine configuration, 300 s warm-up).
-    Target <= 1.10 at every lead.  The same Wiener weights applied to the same record give
+    Target <= 1.10 at every lead.  "steady max" is the worst lead of the same ratio over
+    the forecasts issued after 1800 s of record only (half the record with --quick): the
+    part of the excess that is the estimation transient of a young record shows as the
+    difference.  The same Wiener weights applied to the same record give
     its empirical floor ("wiener"): a selected/wiener ratio clearly below 1 (< 0.97) would
     mean the evaluation leaks the future and is flagged ``LEAK?``.
 (b) Real data: the Seapath records in ``data/seapath/`` (RVIB N. B. Palmer, 1 Hz, ~10 min;
     120 s warm-up because they are short), RMSE/std per channel and lead of the selected
     forecasts against the mean and persistence baselines and the best single method.
-(c) Cost: a synthetic 10 Hz stream (SS5, 150°) through one bank per channel with the
-    default predictors: microseconds per input sample per channel for the whole bank
-    (target <= 200), per published 20 s forecast (all predictors' forecasts + selection,
-    shrink and intervals), and per predictor alone.  Times are process CPU time
-    (``time.process_time``), so other load on the shared machine does not inflate them.
+(c) Cost: a synthetic 10 Hz stream (SS5, 150°, 2700 s: long enough that the Burg window
+    and the 1800 s score windows are full, i.e. the steady state of a running service)
+    through one bank per channel with the default predictors: microseconds per input
+    sample per channel for the whole bank (target <= 200), per published 20 s forecast (all
+    predictors' forecasts + selection, shrink and intervals; with the window statistics
+    recomputed, and cached as between two refreshes), and per predictor alone.  Times are
+    process CPU time (``time.process_time``); other load on the shared machine still
+    inflates them by 10-20 % (memory bandwidth), so compare runs on a quiet machine.
 """
 
 from __future__ import annotations
@@ -62,6 +68,8 @@ NOISE_FRACTION = 0.02
 WINDOW_S = 120.0
 TARGET = 1.10
 LEAK_BELOW = 0.97
+#: Issue time (s of record) after which the "steady" column counts forecasts.
+STEADY_S = 1800.0
 
 
 def _fmt(row, width=6, prec=3):
@@ -72,6 +80,7 @@ def _fmt(row, width=6, prec=3):
 def bench_floor(duration_s: float, seed: int, config: EngineConfig) -> list[dict]:
     rows = []
     H = np.array(HORIZONS_S)
+    steady_from = min(STEADY_S, duration_s / 2)
     for ss in SEA_STATES:
         for hd in HEADINGS_DEG:
             t0 = time.process_time()
@@ -93,6 +102,15 @@ def bench_floor(duration_s: float, seed: int, config: EngineConfig) -> list[dict
                 truth = x[idx[ok][:, None] + steps[None, :]]
                 wiener = np.sqrt(np.mean((fc - truth) ** 2, axis=0))
                 ratio = r.selected / floor
+                # the same ratio over the forecasts issued after the first STEADY_S of record:
+                # how much of the excess is the estimation transient of a young record
+                late = r.issue_times_s >= steady_from
+                lead_idx = steps - 1  # the bank's lead grid is the record's 2 Hz grid
+                i_late = np.searchsorted(t, r.issue_times_s[late])
+                fit = i_late + steps[-1] < t.size
+                pub = r.published_mean[late][fit][:, lead_idx]
+                truth_late = x[i_late[fit][:, None] + steps[None, :]]
+                steady = np.sqrt(np.mean((pub - truth_late) ** 2, axis=0)) / floor
                 rows.append({
                     "sea_state": ss, "heading_deg": hd, "speed_kn": SPEED_KN, "channel": c,
                     "std": float(syn.std(c)), "n_forecasts": r.n_forecasts,
@@ -104,6 +122,8 @@ def bench_floor(duration_s: float, seed: int, config: EngineConfig) -> list[dict
                     "selected_over_wiener": (r.selected / wiener).tolist(),
                     "coverage_90": r.coverage_90, "choices": r.choices,
                     "meets_target": bool(np.all(ratio <= TARGET)),
+                    "selected_over_floor_steady": steady.tolist(),
+                    "steady_from_s": steady_from,
                     "leak_suspect": bool(np.any(r.selected / wiener < LEAK_BELOW)),
                 })
             print(f"  SS{ss} {hd:g}°: {time.process_time() - t0:.0f} s", file=sys.stderr)
@@ -116,7 +136,7 @@ def print_floor(rows: list[dict]) -> None:
           f"linear predictor, W = {WINDOW_S:g} s at {RATE_HZ:g} Hz, {NOISE_FRACTION:.0%} sensor noise, "
           f"{SPEED_KN:g} kn; target <= {TARGET}")
     print(f"{'SS':>2} {'head':>5} {'channel':<10} {head}   {'floor NRMSE at 1/5/20 s':<24} "
-          f"{'wiener/floor(20s)':>17} {'best single (20s)':<22} flag")
+          f"{'wiener/floor(20s)':>17} {'best single (20s)':<22} {'steady max':>10} flag")
     for r in rows:
         ratio = r["selected_over_floor"]
         best = min(((m, v[-1]) for m, v in r["methods_over_floor"].items()), key=lambda kv: kv[1])
@@ -124,10 +144,15 @@ def print_floor(rows: list[dict]) -> None:
         flag = ("ok" if r["meets_target"] else "> target") + (" LEAK?" if r["leak_suspect"] else "")
         print(f"{r['sea_state']:>2} {r['heading_deg']:>5g} {r['channel']:<10} {_fmt(ratio)}   "
               f"{fl[0]:.2f} / {fl[2]:.2f} / {fl[-1]:.2f}{'':<10} "
-              f"{r['wiener_empirical_over_floor'][-1]:>17.3f} {best[0] + f' {best[1]:.3f}':<22} {flag}")
+              f"{r['wiener_empirical_over_floor'][-1]:>17.3f} {best[0] + f' {best[1]:.3f}':<22} "
+              f"{max(r['selected_over_floor_steady']):>10.3f} {flag}")
     worst = max(max(r["selected_over_floor"]) for r in rows)
     n_ok = sum(r["meets_target"] for r in rows)
     print(f"  {n_ok}/{len(rows)} rows meet the target at every lead; worst ratio {worst:.3f}")
+    worst_s = max(max(r["selected_over_floor_steady"]) for r in rows)
+    n_ok_s = sum(bool(np.all(np.array(r["selected_over_floor_steady"]) <= TARGET)) for r in rows)
+    print(f"  steady max: the same ratio over forecasts issued after {rows[0]['steady_from_s']:g} s of record only "
+          f"(the estimation transient excluded): {n_ok_s}/{len(rows)} rows meet the target, worst {worst_s:.3f}")
 
 
 def bench_seapath(config: EngineConfig) -> dict:
@@ -187,6 +212,14 @@ def bench_cost(duration_s: float, config: EngineConfig) -> dict:
         b._stats = None  # also recompute the window statistics, as after a new score
         b.compose(fc, b.last_time_s)
     forecast_us = (time.process_time() - t0) / reps * 1e6
+    # the same with the window statistics cached (the bank refreshes them at most every
+    # stats_refresh_s, so most published forecasts cost this)
+    b.compose(fc, b.last_time_s)
+    t0 = time.process_time()
+    for _ in range(reps):
+        fc = {n: p.forecast(config.horizon_s, config.step_s) for n, p in b.predictors.items()}
+        b.compose(fc, b.last_time_s)
+    forecast_cached_us = (time.process_time() - t0) / reps * 1e6
     # each predictor alone
     per = {}
     col = cols["pitch_deg"]
@@ -207,7 +240,8 @@ def bench_cost(duration_s: float, config: EngineConfig) -> dict:
     pred_us = sum(v["update_us_per_sample"] + issues_per_sample * v["forecast_us"] for v in per.values())
     return {"rate_hz": rate, "duration_s": duration_s, "predictors": list(b.names),
             "bank_us_per_sample_per_channel": bank_us, "target_us": 200.0,
-            "forecast_20s_us": forecast_us, "per_predictor": per,
+            "forecast_20s_us": forecast_us, "forecast_20s_cached_us": forecast_cached_us,
+            "per_predictor": per,
             "predictors_share_us_per_sample": pred_us,
             "bank_overhead_us_per_sample": bank_us - pred_us}
 
@@ -219,7 +253,8 @@ def print_cost(d: dict) -> None:
           f"(target <= {d['target_us']:g}); of which predictors {d['predictors_share_us_per_sample']:.1f}, "
           f"bank scoring/selection {d['bank_overhead_us_per_sample']:.1f}")
     print(f"  one published 20 s forecast (all predictors + selection, shrink, intervals): "
-          f"{d['forecast_20s_us']:.0f} µs")
+          f"{d['forecast_20s_us']:.0f} µs with the window statistics recomputed, "
+          f"{d['forecast_20s_cached_us']:.0f} µs with them cached")
     print(f"  {'predictor':<12} {'update µs/sample':>17} {'20 s forecast µs':>17}")
     for n, v in d["per_predictor"].items():
         print(f"  {n:<12} {v['update_us_per_sample']:>17.1f} {v['forecast_us']:>17.1f}")
@@ -256,7 +291,7 @@ def main(argv=None) -> int:
         out["seapath"] = bench_seapath(config)
         print_seapath(out["seapath"])
     if "cost" in parts:
-        out["cost"] = bench_cost(300.0 if args.quick else 900.0, config)
+        out["cost"] = bench_cost(300.0 if args.quick else 2700.0, config)
         print_cost(out["cost"])
     path = Path(args.json)
     path.parent.mkdir(parents=True, exist_ok=True)

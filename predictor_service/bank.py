@@ -99,6 +99,12 @@ class BankConfig:
         interval.
     shrink : bool
         Apply the shrink-to-mean rule (True in the service; False only to study it).
+    stats_refresh_s : float
+        The window statistics behind selection, shrink weights and intervals are
+        recomputed when new scores have arrived and at least this much sample time has
+        passed since the last computation (s, default 5; 0 = after every new score).  Over
+        1800 s windows a few seconds of staleness changes nothing, and one recomputation
+        costs ~5 ms per channel.
     """
 
     horizon_s: float = 20.0
@@ -112,6 +118,7 @@ class BankConfig:
     min_scored: int = 10
     interval_min: int = 20
     shrink: bool = True
+    stats_refresh_s: float = 5.0
 
     def __post_init__(self) -> None:
         n_steps(self.horizon_s, self.step_s)  # ValueError if not a whole number of steps
@@ -123,6 +130,8 @@ class BankConfig:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)!r}")
         if self.min_scored < 1 or self.interval_min < 1:
             raise ValueError("min_scored and interval_min must be >= 1")
+        if not (math.isfinite(self.stats_refresh_s) and self.stats_refresh_s >= 0):
+            raise ValueError(f"stats_refresh_s must be >= 0, got {self.stats_refresh_s!r}")
 
 
 @dataclass(frozen=True)
@@ -334,6 +343,8 @@ class ChannelBank:
         self._s_ep = np.full((cap, P), np.nan)
         self._s_next = 0
         self._stats: WindowStats | None = None
+        self._stats_t = -math.inf  # sample time of the cached statistics
+        self._stats_stale = False  # new scores have arrived since
         self._combo: dict[int, tuple[np.ndarray, np.ndarray | None, np.ndarray | None]] = {}
         self._next_issue: float | None = None
         self._last_issue: Issue | None = None
@@ -425,7 +436,7 @@ class ChannelBank:
             self.n_scored_total += 1
             new = True
         if new:
-            self._stats = None
+            self._stats_stale = True  # stats() recomputes once stats_refresh_s has passed
         if new or self._hist.end - self._hist.start > 8192:
             keep_from = self._pending[0][0] if self._pending else now
             self._hist.prune(min(keep_from, now - cfg.interp_gap_s))
@@ -442,9 +453,14 @@ class ChannelBank:
         return rows[np.argsort(self._s_t[rows])]
 
     def stats(self) -> WindowStats:
-        """Window statistics of the matured scores (cached until a new score arrives)."""
-        if self._stats is not None:
+        """Window statistics of the matured scores (recomputed when new scores have arrived
+        and ``stats_refresh_s`` of sample time has passed; cached otherwise)."""
+        now = self.last_time_s if self.last_time_s is not None else -math.inf
+        if self._stats is not None and not (
+                self._stats_stale and now - self._stats_t >= self.config.stats_refresh_s):
             return self._stats
+        self._stats_t = now
+        self._stats_stale = False
         rows = self._window_rows(self.config.score_window_s)
         err = self._s_err[rows]  # (W, P, n)
         ep = self._s_ep[rows]  # (W, P)

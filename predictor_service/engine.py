@@ -63,8 +63,7 @@ class EngineConfig:
     horizon_s: float = 20.0
     step_s: float = 0.5
     issue_interval_s: float = 1.0
-    # "wiener" is not in the default bank (it stays available by name): with the two-order
-    # Burg it never was the best method on the benchmark seas and its picks cost selection.
+    # the default bank and why: predictor_service/defaults.py
     predictors: tuple[str, ...] = defaults.PREDICTORS
     predictor_params: Mapping[str, Mapping[str, Any]] = field(
         default_factory=lambda: MappingProxyType({}))

@@ -178,7 +178,7 @@ def test_published_forecast_at_t_is_unchanged_by_a_different_future():
 def test_the_choice_is_the_argmin_of_independently_recomputed_window_scores(selector):
     """Recompute e'(j) (eq. 7) and the MSE of every matured forecast from the known signal
     and average over the same window: the bank's choice is their argmin (eq. 8)."""
-    cfg = BankConfig(selector=selector, score_window_s=60.0)
+    cfg = BankConfig(selector=selector, score_window_s=60.0, stats_refresh_s=0.0)  # exact eq. (8)
     preds = {"mean": Mean(), "persistence": Persist(), "lag": Known("lag", wave, 1.5),
              "small": Known("small", wave, 0.0, 0.45)}
     bank = ChannelBank("roll_deg", preds, cfg)

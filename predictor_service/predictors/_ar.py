@@ -69,14 +69,24 @@ def ar_forecast_matrix(a: np.ndarray, n: int) -> np.ndarray:
     Row k-1 is the first row of C^k, C the companion matrix of ``a`` (expressed on the
     history oldest-first).  Precomputed once per model refit, it makes every iterated
     forecast one matrix-vector product.
+
+    Row recursion (Box et al. eq. 5.2.4 applied to the forecast's coefficients):
+    x_hat(t+k) = sum_{i<k} a_i x_hat(t+k-i) + sum_{i>=k} a_i x_{t+k-i}; the second sum puts
+    a_k..a_p on the newest history columns directly, the first reuses the k-1 rows already
+    computed -- O(n^2 p) work instead of the O(n p^2) of multiplying companion powers, which
+    matters for the long models (p = 240 > n = 63).
     """
     p = a.size
-    rows = np.zeros((p + n, p))
-    rows[:p] = np.eye(p)  # the history itself: row j is x_{t-p+1+j}
-    ar = a[::-1]  # a_p .. a_1, matches oldest-first rows
-    for k in range(n):
-        rows[p + k] = ar @ rows[k : k + p]
-    return rows[p:]
+    M = np.zeros((n, p))
+    for k in range(1, n + 1):
+        m = min(p - k + 1, p) if k <= p else 0  # history terms a_k..a_p
+        row = M[k - 1]
+        if m > 0:
+            row[p - m :] = a[k - 1 :][::-1]  # a_{k+j} on column p-1-j (x_{t-j})
+        q = min(k - 1, p)  # earlier forecasts x_hat(t+k-i), i = 1..q
+        if q:
+            row += a[:q] @ M[k - 2 :: -1][:q]
+    return M
 
 
 _ONE = np.ones(1)

@@ -22,7 +22,7 @@ Layout (all tables optional; the defaults serve one ship ``demo`` in zenoh peer 
     config_file = "zenoh.json5" # a native zenoh config (TLS, access control); keys above override it
 
     [engine]                    # predictor bank and selector (predictor_service.engine.EngineConfig)
-    predictors = ["kam", "vr", "burg", "harmonic", "mean", "persistence"]
+    predictors = ["kam", "vr", "burg", "mean", "persistence"]
     selector = "affine"         # or "mse"
     score_window_s = 1800.0
     issue_interval_s = 1.0
