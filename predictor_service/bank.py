@@ -336,7 +336,6 @@ class ChannelBank:
         # actual - forecast, the forecasts, the actual window, its level and issue value
         self._s_t = np.full(cap, np.nan)
         self._s_err = np.full((cap, P, n), np.nan)
-        self._s_fc = np.full((cap, P, n), np.nan)
         self._s_act = np.full((cap, n), np.nan)
         self._s_lvl = np.zeros(cap)
         self._s_yi = np.zeros(cap)
@@ -424,7 +423,6 @@ class ChannelBank:
             self._s_next = (r + 1) % self._s_t.size
             self._s_t[r] = t_i
             self._s_err[r] = actual[None, :] - means
-            self._s_fc[r] = means
             self._s_act[r] = actual
             self._s_lvl[r] = level
             self._s_yi[r] = float(np.interp(t_i, self._hist.times, self._hist.values))
@@ -562,8 +560,11 @@ class ChannelBank:
             t_rows = self._s_t[st.skill_rows]
             age = (t_rows[-1] - t_rows) if t_rows.size else t_rows
             wt = np.exp(-age / SHRINK_TAU_S)[:, None]  # the predictor improves as it learns
+            # skill shown at a lead: the method's weighted MSE is below the mean's there
+            skilled = (np.where(ok, e_s * e_s * wt, 0.0).sum(axis=0)
+                       < np.where(ok, e_m * e_m * wt, 0.0).sum(axis=0))
             w = _shrink_weight(np.where(ok, -e_m * d * wt, 0.0), np.where(ok, d * d * wt, 0.0),
-                               self._block_rows)
+                               self._block_rows, skilled)
             w = np.where(ok.sum(axis=0) >= self.config.min_scored, w, 0.0)
         e_c = e_m + w[None, :] * (e_s - e_m)
         ok = np.isfinite(e_c)
@@ -652,7 +653,8 @@ class ChannelBank:
         out = np.full((P, len(self.windows_s)), np.nan)
         if rows.size == 0:
             return out
-        act, fc = self._s_act[rows], self._s_fc[rows]  # (R, n), (R, P, n)
+        act = self._s_act[rows]  # (R, n)
+        fc = act[:, None, :] - self._s_err[rows]  # the forecasts, (R, P, n): no second store
         use = np.isfinite(fc[:, :, 0])
         fc = np.where(use[:, :, None], fc, 0.0)
         for w, nw in enumerate(self._win_n):
@@ -707,13 +709,15 @@ def _finite(x: np.ndarray, fallback: np.ndarray | float) -> np.ndarray:
     return np.where(np.isfinite(out), out, 0.0)
 
 
-def _shrink_weight(md: np.ndarray, dd: np.ndarray, block: int) -> np.ndarray:
+def _shrink_weight(md: np.ndarray, dd: np.ndarray, block: int,
+                   skilled: np.ndarray | None = None) -> np.ndarray:
     """Weight of the chosen forecast against the mean at each lead (module docstring, 2).
 
-    ``md`` = -e_m d and ``dd`` = d² per scored forecast (rows oldest first) and lead.  The
-    Bates-Granger estimate w_hat = sum md / sum dd is pulled toward 1 -- an efficient forecast
-    (the conditional mean) gains nothing from the unconditional mean, so 1 is the prior -- by
-    the positive-part James-Stein factor of its deviation:
+    ``md`` = -e_m d and ``dd`` = d² per scored forecast (rows oldest first) and lead.  At the
+    leads where the method shows skill (``skilled``: its recent MSE below the mean's; all
+    leads if None) the Bates-Granger estimate w_hat = sum md / sum dd is pulled toward 1 -- an
+    efficient forecast (the conditional mean) gains nothing from the unconditional mean, so 1
+    is the prior there -- by the positive-part James-Stein factor of its deviation:
 
         w = 1 - (1 - w_hat) max(0, 1 - se² / (1 - w_hat)²)
 
@@ -721,7 +725,8 @@ def _shrink_weight(md: np.ndarray, dd: np.ndarray, block: int) -> np.ndarray:
     consecutive forecasts (overlapping 20 s errors issued 1 s apart are correlated, so single
     forecasts are not independent; Kuensch, Ann. Stat. 17, 1989).  Where the method clearly
     lacks skill (1 - w_hat >> se) this is the plain estimate; where the evidence against
-    w = 1 is within noise the weight stays near 1.  Clipped to [0, 1]; 1 where dd = 0.
+    w = 1 is within noise the weight stays near 1.  Where no skill is shown (issue 3: shrink
+    toward the mean there) the plain estimate is used.  Clipped to [0, 1]; 1 where dd = 0.
     """
     n = md.shape[0]
     s_md, s_dd = md.sum(axis=0), dd.sum(axis=0)
@@ -737,7 +742,8 @@ def _shrink_weight(md: np.ndarray, dd: np.ndarray, block: int) -> np.ndarray:
             se2 = (nb - 1) / nb * np.sum((loo - loo.mean(axis=0)) ** 2, axis=0)
             dev = 1.0 - w_hat
             factor = np.clip(1.0 - se2 / (dev * dev), 0.0, 1.0)
-        w_hat = np.where(np.isfinite(factor), 1.0 - dev * factor, w_hat)
+        pulled = np.isfinite(factor) if skilled is None else np.isfinite(factor) & skilled
+        w_hat = np.where(pulled, 1.0 - dev * factor, w_hat)
     w = np.clip(w_hat, 0.0, 1.0)
     return np.where(np.isfinite(w), w, 1.0)  # dd = 0: identical forecasts
 

@@ -134,8 +134,9 @@ class BurgPredictor(GridPredictor):
         Data needed before the first fit, s (default 120 s); the fit then uses whatever
         the window holds.
     refit_s : float
-        Grid time between refits, s (default 20 s; a refit costs O(N p_max), ~4 ms with
-        N = 3600 and p_max = 240; 10 s and 20 s gave the same accuracy within 0.3 %).
+        Grid time between refits, s (default 10 s; a refit costs O(N p_max), ~4 ms with
+        N = 3600 and p_max = 240; 20 s gave the same accuracy within 0.3 % on three seas
+        and 13 us less per sample at 10 Hz, but one benchmark row crossed 1.10 with it).
     memory_s : float
         Longest memory of the long model, s: p_max = memory_s / grid step (default 120 s =
         240 lags on the 2 Hz grid, the floor's window).  Measured on the generator's seas
@@ -181,7 +182,7 @@ class BurgPredictor(GridPredictor):
         *,
         window_s: float = 1800.0,
         min_window_s: float = 120.0,
-        refit_s: float = 20.0,
+        refit_s: float = 10.0,
         memory_s: float = 120.0,
         p_max: int | None = None,
         criterion: str = "gaic",
