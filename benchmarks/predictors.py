@@ -296,7 +296,11 @@ def main(argv=None) -> int:
     path = Path(args.json)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(out, indent=1, allow_nan=False, default=float))
-    print(f"\nwrote {path}")
+    try:  # repository-relative when inside it: no machine paths in the saved output
+        shown = path.resolve().relative_to(ROOT)
+    except ValueError:
+        shown = path
+    print(f"\nwrote {shown}")
     return 0
 
 
