@@ -79,7 +79,7 @@ def ar_forecast_matrix(a: np.ndarray, n: int) -> np.ndarray:
     p = a.size
     M = np.zeros((n, p))
     for k in range(1, n + 1):
-        m = min(p - k + 1, p) if k <= p else 0  # history terms a_k..a_p
+        m = max(p - k + 1, 0)  # history terms a_k..a_p
         row = M[k - 1]
         if m > 0:
             row[p - m :] = a[k - 1 :][::-1]  # a_{k+j} on column p-1-j (x_{t-j})

@@ -215,6 +215,8 @@ class BurgPredictor(GridPredictor):
         for label, c in (("criterion", criterion), ("short_criterion", short_criterion)):
             if c not in CRITERIA:
                 raise ValueError(f"{label} must be one of {CRITERIA}, got {c!r}")
+        if not isinstance(combine, bool):
+            raise ValueError(f"combine must be true or false, got {combine!r}")
         if int(combine_min) != combine_min or combine_min < 1:
             raise ValueError(f"combine_min must be a positive integer, got {combine_min!r}")
         self.window_s = float(window_s)
@@ -338,15 +340,13 @@ class BurgPredictor(GridPredictor):
         self._cnt[kk] += 1
 
     def _issue_internal(self) -> None:
-        h = self._win.last(min(self._win_hist_len(), len(self._win)))
+        h = self._history()
         r = self._q_next
         self._q_next = (r + 1) % self._q_idx.size
         self._q_idx[r] = self._j
-        self._q_s[r] = self._mu + self._M_s @ (h[h.size - self._a_s.size :] - self._mu)
-        self._q_l[r] = self._mu + self._M @ (h[h.size - self._a.size :] - self._mu)
-
-    def _win_hist_len(self) -> int:
-        return max(self.order, self.short_order)
+        n = self._n_pre
+        self._q_s[r] = self._mu + self._one(self._a_s, self._M_s, self._std_s, self._sig2_s, h, n)[0]
+        self._q_l[r] = self._mu + self._one(self._a, self._M, self._std, self._sig2, h, n)[0]
 
     def _refit(self) -> None:
         w = self._win.view()
@@ -376,20 +376,18 @@ class BurgPredictor(GridPredictor):
     def _history(self) -> np.ndarray:
         return self._win.last(min(self.p_max, len(self._win)))
 
+    def _one(self, a, M, std, sig2, hist, n):
+        """One model's forecast (deviation from the mean) and std at grid leads 1..n."""
+        h = hist[hist.size - a.size :] - self._mu
+        if n <= M.shape[0]:
+            return M[:n] @ h, std[:n]
+        return ar_iterate(a, h, n), ar_forecast_std(a, sig2, n)
+
     def _forecast_hist(self, hist: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-        a, a_s, mu = self._a, self._a_s, self._mu
-        h_l = hist[hist.size - a.size :] - mu
-        if n <= self._n_pre:
-            long_, std_l = self._M[:n] @ h_l, self._std[:n]
-        else:
-            long_, std_l = ar_iterate(a, h_l, n), ar_forecast_std(a, self._sig2, n)
+        long_, std_l = self._one(self._a, self._M, self._std, self._sig2, hist, n)
         if not self.combine:
-            return mu + long_, std_l.copy()
-        h_s = hist[hist.size - a_s.size :] - mu
-        if n <= self._n_pre:
-            short, std_s = self._M_s[:n] @ h_s, self._std_s[:n]
-        else:
-            short, std_s = ar_iterate(a_s, h_s, n), ar_forecast_std(a_s, self._sig2_s, n)
+            return self._mu + long_, std_l.copy()
+        short, std_s = self._one(self._a_s, self._M_s, self._std_s, self._sig2_s, hist, n)
         w = self.weights
         w = w[:n] if n <= w.size else np.concatenate((w, np.full(n - w.size, w[-1])))
-        return mu + short + w * (long_ - short), std_s + w * (std_l - std_s)
+        return self._mu + short + w * (long_ - short), std_s + w * (std_l - std_s)
