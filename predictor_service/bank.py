@@ -186,6 +186,11 @@ SHRUNK_BELOW = 0.9
 #: Time constant of the exponential weighting (by age) of the errors behind the shrink
 #: weight, s: a predictor's early forecasts are worse than its present ones.
 SHRINK_TAU_S = 600.0
+#: Storage type of the scored-error ring (rows x predictors x leads per channel, the
+#: largest array of a running service: 1800 s windows, 5 predictors and 40 leads make
+#: 1.5 MB per channel in float32 instead of 2.9 MB).  Seven significant digits of an
+#: error are far more than its sampling noise; the statistics are computed in float64.
+ERR_DTYPE = np.float32
 
 
 class _Ring:
@@ -335,7 +340,7 @@ class ChannelBank:
         # scored forecasts, a ring of ``cap`` rows: issue time (NaN = empty row), errors
         # actual - forecast, the forecasts, the actual window, its level and issue value
         self._s_t = np.full(cap, np.nan)
-        self._s_err = np.full((cap, P, n), np.nan)
+        self._s_err = np.full((cap, P, n), np.nan, dtype=ERR_DTYPE)
         self._s_act = np.full((cap, n), np.nan)
         self._s_lvl = np.zeros(cap)
         self._s_yi = np.zeros(cap)
@@ -460,7 +465,7 @@ class ChannelBank:
         self._stats_t = now
         self._stats_stale = False
         rows = self._window_rows(self.config.score_window_s)
-        err = self._s_err[rows]  # (W, P, n)
+        err = self._s_err[rows].astype(np.float64)  # (W, P, n)
         ep = self._s_ep[rows]  # (W, P)
         ok = np.isfinite(err)
         cnt = ok.sum(axis=0)
@@ -548,7 +553,7 @@ class ChannelBank:
         if i in self._combo:
             return self._combo[i]
         st = self.stats()
-        pair = self._s_err[np.ix_(st.skill_rows, [i, self._imean])]  # (W', 2, n)
+        pair = self._s_err[np.ix_(st.skill_rows, [i, self._imean])].astype(np.float64)  # (W', 2, n)
         e_s, e_m = pair[:, 0, :], pair[:, 1, :]
         if i == self._imean:
             w = np.zeros(self.n_lead)
@@ -589,7 +594,7 @@ class ChannelBank:
         key = -1 - i
         if key not in self._combo:
             st = self.stats()
-            e = self._s_err[st.skill_rows, i, :]
+            e = self._s_err[st.skill_rows, i, :].astype(np.float64)
             ok = np.isfinite(e)
             cnt = ok.sum(axis=0)
             if e.shape[0] == 0 or not (cnt >= self.config.interval_min).all():
@@ -654,7 +659,7 @@ class ChannelBank:
         if rows.size == 0:
             return out
         act = self._s_act[rows]  # (R, n)
-        fc = act[:, None, :] - self._s_err[rows]  # the forecasts, (R, P, n): no second store
+        fc = act[:, None, :] - self._s_err[rows].astype(np.float64)  # the forecasts, (R, P, n): no second store
         use = np.isfinite(fc[:, :, 0])
         fc = np.where(use[:, :, None], fc, 0.0)
         for w, nw in enumerate(self._win_n):

@@ -203,7 +203,8 @@ def test_the_choice_is_the_argmin_of_independently_recomputed_window_scores(sele
     score = np.mean(e, axis=0) if selector == "affine" else np.mean(m, axis=0)
     assert bank.select() == names[int(np.argmin(score))]
     np.testing.assert_allclose(bank.stats().eprime, np.mean(e, axis=0), rtol=1e-9)
-    np.testing.assert_allclose(bank.stats().mse_all, np.mean(m, axis=0), rtol=1e-9)
+    # the errors are stored in float32 (bank.ERR_DTYPE): ~6e-8 relative each, so 1e-6 here
+    np.testing.assert_allclose(bank.stats().mse_all, np.mean(m, axis=0), rtol=1e-6)
 
 
 def test_shrinking_keeps_the_forecast_no_worse_than_the_mean():
