@@ -7,6 +7,7 @@ Run from the repository root::
     python benchmarks/predictors.py --quick    # 1200 s per sea, ~3-4 min
     python benchmarks/predictors.py --only cost --json /tmp/cost.json
     python benchmarks/predictors.py --only floor --score-window-s 600 --json OUT.json
+    python benchmarks/predictors.py --only floor --seeds 1,2,3,4 --json OUT.json   # ~15 min
 
 It prints three tables and writes everything as JSON (default
 ``benchmarks/results/predictors.json``, or ``--json OUT``).
@@ -24,7 +25,9 @@ It prints three tables and writes everything as JSON (default
     part of the excess that is the estimation transient of a young record shows as the
     difference.  The same Wiener weights applied to the same record give
     its empirical floor ("wiener"): a selected/wiener ratio clearly below 1 (< 0.97) would
-    mean the evaluation leaks the future and is flagged ``LEAK?``.
+    mean the evaluation leaks the future and is flagged ``LEAK?``.  One record's ratio
+    carries a few per cent of sampling noise; ``--seeds`` runs independent realisations and
+    adds the ratio of their pooled MSE, the estimate of the expected ratio (table a').
 (b) Real data: the Seapath records in ``data/seapath/`` (RVIB N. B. Palmer, 1 Hz, ~10 min;
     120 s warm-up because they are short), RMSE/std per channel and lead of the selected
     forecasts against the mean and persistence baselines and the best single method.
@@ -45,6 +48,7 @@ import json
 import math
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -153,6 +157,71 @@ def print_floor(rows: list[dict]) -> None:
     n_ok_s = sum(bool(np.all(np.array(r["selected_over_floor_steady"]) <= TARGET)) for r in rows)
     print(f"  steady max: the same ratio over forecasts issued after {rows[0]['steady_from_s']:g} s of record only "
           f"(the estimation transient excluded): {n_ok_s}/{len(rows)} rows meet the target, worst {worst_s:.3f}")
+
+
+def _bench_floor_worker(duration_s: float, seed: int, overrides: dict) -> list[dict]:
+    # the engine configuration holds read-only mappings, which do not pickle: rebuild it
+    return bench_floor(duration_s, seed, EngineConfig(**overrides))
+
+
+def _seeds(text: str) -> list[int]:
+    try:
+        seeds = [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise SystemExit(f"--seeds: expected comma-separated integers, got {text!r}") from None
+    if not seeds or len(set(seeds)) != len(seeds):
+        raise SystemExit(f"--seeds: expected distinct integers, got {text!r}")
+    return seeds
+
+
+def pool_floor(by_seed: dict[int, list[dict]]) -> list[dict]:
+    """Per (sea, heading, channel): sqrt(sum_s MSE_selected,s / sum_s RMSE_floor,s^2).
+
+    The floor is an *expected* RMSE; one 3600 s record's ratio carries a few per cent of
+    sampling noise (its empirical Wiener is 0.95-1.03 x the floor).  Pooling the squared
+    errors of independent realisations (the same number of forecasts each) estimates the
+    expected ratio.  Each seed's record has its own jittered component frequencies, hence
+    its own exact floor, which is why the floors are pooled too.
+    """
+    seeds = list(by_seed)
+    pooled = []
+    for i, r0 in enumerate(by_seed[seeds[0]]):
+        rows = [by_seed[s][i] for s in seeds]
+        assert all((r["sea_state"], r["heading_deg"], r["channel"])
+                   == (r0["sea_state"], r0["heading_deg"], r0["channel"]) for r in rows)
+        floor = np.array([np.array(r["floor_nrmse"]) * r["std"] for r in rows])  # (S, L)
+
+        def pool(key: str) -> list[float]:
+            mse = np.array([np.array(r[key]) for r in rows]) ** 2 * floor ** 2
+            return np.sqrt(mse.sum(axis=0) / (floor ** 2).sum(axis=0)).tolist()
+
+        sel = pool("selected_over_floor")
+        pooled.append({
+            "sea_state": r0["sea_state"], "heading_deg": r0["heading_deg"], "channel": r0["channel"],
+            "selected_over_floor": sel,
+            "selected_mse_over_floor": pool("selected_mse_over_floor"),
+            "wiener_empirical_over_floor": pool("wiener_empirical_over_floor"),
+            "per_seed_worst": {str(s): max(r["selected_over_floor"]) for s, r in zip(seeds, rows)},
+            "meets_target": bool(np.all(np.array(sel) <= TARGET)),
+        })
+    return pooled
+
+
+def print_pooled(rows: list[dict], seeds: list[int]) -> None:
+    head = " ".join(f"{h:>5g}s" for h in HORIZONS_S)
+    print(f"\n(a') pooled over seeds {', '.join(map(str, seeds))}: "
+          "sqrt(sum MSE_selected / sum RMSE_floor^2) per lead")
+    print(f"{'SS':>2} {'head':>5} {'channel':<10} {head}   {'wiener/floor(20s)':>17}  worst lead per seed")
+    for r in rows:
+        per = " ".join(f"{v:.3f}" for v in r["per_seed_worst"].values())
+        print(f"{r['sea_state']:>2} {r['heading_deg']:>5g} {r['channel']:<10} {_fmt(r['selected_over_floor'])}"
+              f"   {r['wiener_empirical_over_floor'][-1]:>17.3f}  {per}"
+              f"{'' if r['meets_target'] else '  > target'}")
+    n_ok = sum(r["meets_target"] for r in rows)
+    worst = max(max(r["selected_over_floor"]) for r in rows)
+    med = np.median([r["selected_over_floor"] for r in rows], axis=0)
+    print(f"  {n_ok}/{len(rows)} rows meet the target at every lead; worst pooled ratio {worst:.3f}; "
+          f"median per lead {' '.join(f'{m:.3f}' for m in med)}")
 
 
 def bench_seapath(config: EngineConfig) -> dict:
@@ -266,7 +335,11 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="shorter records (1200 s per sea)")
     ap.add_argument("--only", choices=("floor", "seapath", "cost"), action="append",
                     help="run only these parts (repeatable)")
-    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--seed", type=int, default=1, help="the synthetic seas' seed (default 1)")
+    ap.add_argument("--seeds", default=None,
+                    help="comma-separated seeds, e.g. 1,2,3,4: part (a) on each realisation, then "
+                         "the ratio of the pooled MSE over the seeds (overrides --seed)")
+    ap.add_argument("--jobs", type=int, default=2, help="processes for --seeds (default 2)")
     ap.add_argument("--score-window-s", type=float, default=None,
                     help="selection window (s); default: the engine's (1800 s)")
     ap.add_argument("--predictors", default=None,
@@ -285,8 +358,23 @@ def main(argv=None) -> int:
                             "skill_window_s": config.skill_window_s, "selector": config.selector},
                  "quick": args.quick, "horizons_s": list(HORIZONS_S)}
     if "floor" in parts:
-        out["floor"] = bench_floor(1200.0 if args.quick else 3600.0, args.seed, config)
-        print_floor(out["floor"])
+        seeds = _seeds(args.seeds) if args.seeds else [args.seed]
+        duration = 1200.0 if args.quick else 3600.0
+        if len(seeds) == 1:
+            by_seed = {seeds[0]: bench_floor(duration, seeds[0], config)}
+        else:  # one process per seed (independent records)
+            with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as ex:
+                runs = {s: ex.submit(_bench_floor_worker, duration, s, overrides) for s in seeds}
+                by_seed = {s: f.result() for s, f in runs.items()}
+        out["floor"] = by_seed[seeds[0]]
+        for s in seeds:
+            if len(seeds) > 1:
+                print(f"\n== seed {s}")
+            print_floor(by_seed[s])
+        if len(seeds) > 1:
+            out["floor_by_seed"] = {str(s): rows for s, rows in by_seed.items()}
+            out["floor_pooled"] = pool_floor(by_seed)
+            print_pooled(out["floor_pooled"], seeds)
     if "seapath" in parts:
         out["seapath"] = bench_seapath(config)
         print_seapath(out["seapath"])
