@@ -366,6 +366,7 @@ def main(argv=None) -> int:
             with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as ex:
                 runs = {s: ex.submit(_bench_floor_worker, duration, s, overrides) for s in seeds}
                 by_seed = {s: f.result() for s, f in runs.items()}
+        out["seeds"] = seeds
         out["floor"] = by_seed[seeds[0]]
         for s in seeds:
             if len(seeds) > 1:
