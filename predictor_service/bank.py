@@ -43,7 +43,8 @@ at T uses samples <= T only.
 
 Cost: ``update`` is O(1) per sample plus the predictors' own cost; one issue per
 ``issue_interval_s`` costs one forecast per predictor and one scoring (an e'(j) per
-predictor).  The window statistics are recomputed only when a new score has arrived.
+predictor).  The window statistics are recomputed only when a new score has arrived, and at
+most every ``stats_refresh_s`` of sample time.
 """
 
 from __future__ import annotations
@@ -455,6 +456,10 @@ class ChannelBank:
             rows = np.flatnonzero(self._s_t >= oldest)
         return rows[np.argsort(self._s_t[rows])]
 
+    def _errors(self, index) -> np.ndarray:
+        """Scored errors ``self._s_err[index]`` in float64 (stored as ``ERR_DTYPE``)."""
+        return self._s_err[index].astype(np.float64)
+
     def stats(self) -> WindowStats:
         """Window statistics of the matured scores (recomputed when new scores have arrived
         and ``stats_refresh_s`` of sample time has passed; cached otherwise)."""
@@ -465,7 +470,7 @@ class ChannelBank:
         self._stats_t = now
         self._stats_stale = False
         rows = self._window_rows(self.config.score_window_s)
-        err = self._s_err[rows].astype(np.float64)  # (W, P, n)
+        err = self._errors(rows)  # (W, P, n)
         ep = self._s_ep[rows]  # (W, P)
         ok = np.isfinite(err)
         cnt = ok.sum(axis=0)
@@ -553,7 +558,7 @@ class ChannelBank:
         if i in self._combo:
             return self._combo[i]
         st = self.stats()
-        pair = self._s_err[np.ix_(st.skill_rows, [i, self._imean])].astype(np.float64)  # (W', 2, n)
+        pair = self._errors(np.ix_(st.skill_rows, [i, self._imean]))  # (W', 2, n)
         e_s, e_m = pair[:, 0, :], pair[:, 1, :]
         if i == self._imean:
             w = np.zeros(self.n_lead)
@@ -594,7 +599,7 @@ class ChannelBank:
         key = -1 - i
         if key not in self._combo:
             st = self.stats()
-            e = self._s_err[st.skill_rows, i, :].astype(np.float64)
+            e = self._errors((st.skill_rows, i))
             ok = np.isfinite(e)
             cnt = ok.sum(axis=0)
             if e.shape[0] == 0 or not (cnt >= self.config.interval_min).all():
@@ -659,7 +664,7 @@ class ChannelBank:
         if rows.size == 0:
             return out
         act = self._s_act[rows]  # (R, n)
-        fc = act[:, None, :] - self._s_err[rows].astype(np.float64)  # the forecasts, (R, P, n): no second store
+        fc = act[:, None, :] - self._errors(rows)  # the forecasts, (R, P, n): no second store
         use = np.isfinite(fc[:, :, 0])
         fc = np.where(use[:, :, None], fc, 0.0)
         for w, nw in enumerate(self._win_n):
