@@ -21,6 +21,9 @@ covariance grows by 1/lambda per step):
 which is how the Volterra + RLS ship-motion predictors of Yan Chuanxu et al. (Ship Science
 and Technology 41(6): 43-47, 2019, real heave/pitch/roll) and Wu, Jiao & Ren (Applied
 Science and Technology 46(4): 6-10, 2019, online roll prediction) estimate their kernels.
+P is symmetric: only its upper triangle is kept and updated (BLAS ``dsymv`` for P phi and
+the rank-one ``dsyr`` for k pi^T = pi pi^T / (lambda + phi^T pi)), so it stays symmetric by
+construction at a quarter of the cost of the full update and symmetrisation.
 Covariance wind-up (P growing when the data stop exciting the model) is prevented by
 skipping the 1/lambda inflation when trace(P) exceeds its initial value.  A value far
 outside the normalisation (``z_restart`` standard deviations: a calm start followed by a
@@ -38,6 +41,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.linalg.blas import dsymv as _dsymv
+from scipy.linalg.blas import dsyr as _dsyr
 
 from ._ar import ar_forecast_std
 from ._online import GridPredictor
@@ -132,7 +137,7 @@ class VolterraPredictor(GridPredictor):
         self._zbuf = np.zeros(self._mem)  # last values (normalised), oldest first
         self._n_buf = 0
         self._theta = np.zeros(d)
-        self._P = self.p0 * np.eye(d)
+        self._P = np.asfortranarray(self.p0 * np.eye(d))   # upper triangle used (_learn)
         self._trace_max = self.p0 * d
         self._c = self.center  # frozen normalisation (None until fixed)
         self._s = self.scale
@@ -172,16 +177,16 @@ class VolterraPredictor(GridPredictor):
             return
         if self._n_buf >= self._mem:
             phi = self._phi(self._zbuf[::-1])
+            # P is symmetric: BLAS reads and updates its upper triangle only (Fortran order)
             P = self._P
-            pi = P @ phi
-            k = pi / (self.lam + phi @ pi)
+            pi = _dsymv(1.0, P, phi)                             # pi = P phi
+            den = self.lam + phi @ pi
             e = z - self._theta @ phi
-            self._theta += k * e
-            P -= np.outer(k, pi)
+            self._theta += pi * (e / den)                        # theta + k e, k = pi / den
+            P = _dsyr(-1.0 / den, pi, a=P, overwrite_a=True)     # P - k pi^T
             if np.trace(P) < self._trace_max:  # no wind-up
                 P /= self.lam
-            P += P.T
-            P *= 0.5
+            self._P = P
             self._n_upd += 1
             w = max(1.0 / self._n_upd, 1.0 - self.lam, 1e-3)
             self._sig2 += w * ((e * self._s) ** 2 - self._sig2)
@@ -192,7 +197,7 @@ class VolterraPredictor(GridPredictor):
     def _restart_kernels(self) -> None:
         d = self.n_params
         self._theta = np.zeros(d)
-        self._P = self.p0 * np.eye(d)
+        self._P = np.asfortranarray(self.p0 * np.eye(d))
         self._sig2 = 0.0
         self._n_upd = 0
         self.n_restarts += 1
