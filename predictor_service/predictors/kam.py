@@ -24,7 +24,9 @@ through the psi-weights, Var e(k) = sigma_a^2 sum_{j<k} psi_j^2 (eq. 5.1.16).  s
 the EW mean square of the one-step *prior* prediction errors in the channel's unit, so it
 includes the coefficient uncertainty that the random walk keeps alive.
 
-The Kalman filter is filterpy's ``KalmanFilter`` (Joseph-form update), as the issue asks.
+The Kalman filter is filterpy's ``KalmanFilter`` (Joseph-form update), as the issue asks; its
+predict step for the random walk (F = I, no control) is the one addition P + Q, written in
+place instead of filterpy's general F P F^T + Q (two 40 x 40 products giving the same values).
 """
 
 from __future__ import annotations
@@ -130,7 +132,9 @@ class KAMPredictor(GridPredictor):
             h = ((self._buf[::-1] - self._mu) / s).reshape(1, -1)  # z_{t-1} .. z_{t-p}
             z = (x - self._mu) / s
             kf = self._kf
-            kf.predict()
+            # predict: x = F x, P = F P F^T + Q with F = I (random walk) is P + Q; done here
+            # in place, bit-identical to kf.predict() at a tenth of its cost
+            kf.P += kf.Q
             e = z - (h @ kf.x).item()
             hph = (h @ kf.P @ h.T).item()
             # covariance matching (Sage-Husa / Mehra): R = E[e^2] - h P h^T, kept positive
