@@ -388,3 +388,44 @@ def test_the_banks_max_gap_reaches_every_predictor():
     assert all(p.ready for p in b.predictors.values()) and b.n_restarts == 0
     b.update(t + 60.0, 0.0)                          # a 40 s gap > 30 s: restart
     assert b.n_restarts == 1 and not b.predictors["kam"].ready
+
+
+def test_a_shared_regrid_changes_no_forecast(monkeypatch):
+    """The bank's predictors share one forecast re-grid (predictors._sampling.CellMemo):
+    every issued forecast equals, bit for bit, that of the same predictor fed the same
+    jittered 10 Hz stream with dropouts on its own -- and the sharing is really used."""
+    from predictor_service.engine import EngineConfig
+    from predictor_service.predictors._sampling import CellMemo
+    from predictor_service.sea import synthesize
+
+    hits = []
+    get = CellMemo.get
+
+    def counting_get(self, *args):
+        out = get(self, *args)
+        hits.append(out is not None)
+        return out
+
+    monkeypatch.setattr(CellMemo, "get", counting_get)
+    cfg = EngineConfig()
+    rng = np.random.default_rng(5)
+    syn = synthesize(6, heading_deg=135.0, speed_kn=20.0, duration_s=420.0, rate_hz=10.0, seed=2)
+    t = syn.record.time_s + rng.uniform(-0.02, 0.02, syn.record.time_s.size)
+    x = syn.record.channels["roll_deg"].copy()
+    for c in rng.uniform(150.0, 410.0, 10):           # holes of 0.3-3 s, one-sample cells too
+        x[(t > c) & (t < c + rng.uniform(0.3, 3.0))] = np.nan
+    bank = ChannelBank.from_names("roll_deg", cfg.predictors, cfg.predictor_params, cfg.bank_config())
+    alone = {n: make_predictor(n, **dict(cfg.predictor_params.get(n, {})), max_gap_s=cfg.max_gap_s)
+             for n in bank.names}
+    compared = 0
+    for tk, xk in zip(t.tolist(), x.tolist()):
+        issue = bank.update(tk, xk)
+        for p in alone.values():
+            p.update(tk, xk)
+        if issue is None or tk < 300.0:
+            continue
+        for n, f in issue.forecasts.items():
+            g = alone[n].forecast(cfg.horizon_s, cfg.step_s)
+            assert np.array_equal(f.mean, g.mean) and np.array_equal(f.lower_90, g.lower_90), n
+            compared += 1
+    assert compared >= 5 * 100 and sum(hits) >= 2 * 100   # vr and kam took burg's cells

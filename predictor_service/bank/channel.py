@@ -59,6 +59,7 @@ import numpy as np
 from .. import defaults
 from ..combination import empirical_quantiles, shrink_weights
 from ..noise import NoiseEstimator
+from ..predictors._sampling import CellMemo
 from ..predictors.base import Prediction, Predictor, n_steps
 from ..selection import SELECTOR_RULES
 from .scorebook import ScoreBook, WindowStats
@@ -208,6 +209,13 @@ class ChannelBank:
         self.names: tuple[str, ...] = tuple(predictors)
         self.predictors: dict[str, Predictor] = dict(predictors)
         self._imean = self.names.index(MEAN)
+        # one forecast re-grid for the channel (predictors._sampling.CellMemo): the longest
+        # history forecasts first and the others take the tail of its cells
+        memo = CellMemo()
+        for p in self.predictors.values():
+            if hasattr(p, "share_cells"):
+                p.share_cells(memo)
+        self._forecast_order = sorted(self.names, key=lambda n: -getattr(self.predictors[n], "history_len", 0))
         self.n_lead = n_steps(config.horizon_s, config.step_s)
         self.lead_s = config.step_s * np.arange(1, self.n_lead + 1)
         #: scored forecasts per jackknife block of the shrink weight: two horizons of issues
@@ -306,9 +314,15 @@ class ChannelBank:
         self._next_issue = nxt if nxt > t else math.nextafter(t, math.inf)
         return self._issue(t)
 
+    def _forecasts(self, horizon_s: float, step_s: float) -> dict[str, Prediction]:
+        """Every predictor's forecast now, by name in bank order (computed longest history
+        first: see ``__init__``)."""
+        fc = {n: self.predictors[n].forecast(horizon_s, step_s) for n in self._forecast_order}
+        return {n: fc[n] for n in self.names}
+
     def _issue(self, t: float) -> Issue:
         cfg = self.config
-        fc = {n: p.forecast(cfg.horizon_s, cfg.step_s) for n, p in self.predictors.items()}
+        fc = self._forecasts(cfg.horizon_s, cfg.step_s)
         means = np.full((len(self.names), self.n_lead), np.nan)
         for i, n in enumerate(self.names):
             if self.predictors[n].ready:  # warm-up forecasts are not scored
@@ -380,7 +394,7 @@ class ChannelBank:
             k = n_steps(horizon_s, step_s)
             fc = {n: _head(p, k) for n, p in last.forecasts.items()}
         else:
-            fc = {n: p.forecast(horizon_s, step_s) for n, p in self.predictors.items()}
+            fc = self._forecasts(horizon_s, step_s)
         t = self.last_time_s if self.last_time_s is not None else 0.0
         return self.compose(fc, t, selector)
 

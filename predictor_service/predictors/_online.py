@@ -36,7 +36,7 @@ import numpy as np
 
 from .. import defaults
 from ._rawcorr import RawCorrection
-from ._sampling import GridResampler, RawBuffer
+from ._sampling import CellMemo, GridResampler, RawBuffer
 from .base import Z90, Prediction, n_steps
 
 #: A forecast further than this many running standard deviations from the running mean is
@@ -113,6 +113,7 @@ class GridPredictor:
         self.warmup_s = float(warmup_s)
         self.fine_dt_s = fine_dt_s
         self._rs = GridResampler(self.model_dt_s, self.max_gap_s, fine_dt_s=fine_dt_s)
+        self._cells: CellMemo | None = None   # a bank's shared forecast re-grid (share_cells)
         self._init_state()
 
     # ----------------------------------------------------------------- state
@@ -136,6 +137,17 @@ class GridPredictor:
     def reset(self) -> None:
         """Back to the freshly constructed state (configuration kept)."""
         self._init_state()
+
+    def share_cells(self, memo: CellMemo) -> None:
+        """Take a forecast's re-grid from ``memo`` when a predictor of a longer history fed
+        the same samples made it first (:class:`._sampling.CellMemo`); the bank's choice."""
+        self._cells = memo
+
+    @property
+    def history_len(self) -> int:
+        """Grid values of history a forecast uses (0: none); the bank forecasts the longest
+        first, so that the others can share its re-grid."""
+        return self._hist_len()
 
     def _init_model(self) -> None:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -317,13 +329,28 @@ class GridPredictor:
             off = (0.5 * (t_last - self._raw.first_after(t_last - dt * (1.0 - 1e-9)))
                    if self._rs.averaging else 0.0)
             at = (t_last - off) - dt * np.arange(L, -1, -1)
-            h = self._raw.cell_means(at, dt) if self._rs.averaging else self._raw.interp(at)
+            h = self._cell_values(at, dt) if self._rs.averaging else self._raw.interp(at)
             hist, prev, last = h[1:], h[-2], h[-1]
             u = (tau - delta + off) / dt  # leads from the last history point
         else:
             hist, prev, last = self._history(), self._g_prev, self._g_last
             u = tau / dt
         return self._forecast_grid(hist, prev, last, u)
+
+    def _cell_values(self, at: np.ndarray, dt: float) -> np.ndarray:
+        """``RawBuffer.cell_means(at, dt)``, or the same values from the shared memo."""
+        raw, memo = self._raw, self._cells
+        assert raw is not None                   # the caller checked that it covers the history
+        if memo is None:
+            return raw.cell_means(at, dt)
+        lo = float(at[0]) - 0.5 * dt             # the oldest cell's lower edge
+        if not raw.covers(lo):                   # just after a restart: this buffer alone
+            return raw.cell_means(at, dt)
+        h = memo.get(float(at[-1]), dt, at.size, lo)
+        if h is None:
+            h = raw.cell_means(at, dt)
+            memo.put(float(at[-1]), dt, h, raw.t_first)
+        return h
 
     def _forecast_grid(self, hist: np.ndarray, prev: float, last: float,
                        u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

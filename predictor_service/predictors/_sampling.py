@@ -242,6 +242,43 @@ class WindowBuffer:
         return self._buf[self._n - k : self._n]
 
 
+class CellMemo:
+    """The newest forecast re-grid of one channel, shared by the gridded predictors of a bank.
+
+    Every predictor of a bank is fed the same samples, and at a forecast each re-grids them
+    into the same cells (``GridPredictor._forecast_tau``): cells centred at t_end - j dt,
+    j = L .. 0, whose values (:meth:`RawBuffer.cell_means`) depend only on the samples inside
+    each cell and, for an empty or one-sample cell, on its two neighbours.  So when the bank
+    forecasts the predictor of the longest history first, the others take the tail of its
+    re-grid instead of building their own -- the same numbers, provided both buffers hold
+    every sample from the oldest cell's lower edge on (then they hold the same samples there,
+    and the nearest ones around each cell).  A cache, not state: pickles leave it empty.
+    """
+
+    def __init__(self) -> None:
+        self._key: tuple[float, float] | None = None
+        self._values = _EMPTY
+        self._t_first = math.inf              # first sample of the buffer they came from
+
+    def get(self, t_end: float, dt: float, n: int, lo: float) -> np.ndarray | None:
+        """The newest ``n`` cell values ending at ``t_end`` (step ``dt``), if held and made
+        from samples back to ``lo`` or earlier (a read-only view); else None."""
+        if self._key == (t_end, dt) and self._values.size >= n and self._t_first <= lo:
+            return self._values[self._values.size - n :]
+        return None
+
+    def put(self, t_end: float, dt: float, values: np.ndarray, t_first: float) -> None:
+        self._key, self._t_first = (t_end, dt), t_first
+        values.flags.writeable = False
+        self._values = values
+
+    def __getstate__(self) -> dict:
+        return {}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__init__()   # type: ignore[misc]
+
+
 class RawBuffer:
     """The input samples of the last ``keep_s`` seconds (times and values), amortised O(1).
 
@@ -274,6 +311,11 @@ class RawBuffer:
     def covers(self, t_start: float) -> bool:
         """True if a sample at or before ``t_start`` is held."""
         return self._n > 0 and self._t[0] <= t_start
+
+    @property
+    def t_first(self) -> float:
+        """Time of the oldest held sample (inf when empty)."""
+        return float(self._t[0]) if self._n else math.inf
 
     def samples(self) -> tuple[np.ndarray, np.ndarray]:
         """The held (times, values), oldest first (views: do not modify)."""
