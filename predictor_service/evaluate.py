@@ -133,7 +133,7 @@ class _Log:
 def evaluate(record: MotionRecord, config: EngineConfig = EngineConfig(), warmup_s: float = 300.0,
              horizons_s: Sequence[float] = HORIZONS_S, progress: bool = False,
              moment_at_s: float | None = None, channels: Sequence[str] | None = None,
-             interp_gap_s: float = 2.5) -> EvaluationResult:
+             interp_gap_s: float = 2.5, truth: MotionRecord | None = None) -> EvaluationResult:
     """Walk-forward evaluation of ``record`` (module docstring).
 
     Parameters
@@ -155,6 +155,11 @@ def evaluate(record: MotionRecord, config: EngineConfig = EngineConfig(), warmup
         Channels to evaluate (default: every channel of the record).
     interp_gap_s : float
         Largest spacing of the two samples the truth is interpolated between (s).
+    truth : MotionRecord, optional
+        Score against this record instead of ``record`` itself: the same motion as it really
+        was (e.g. before a benchmark took samples away or disturbed their time stamps), so
+        that a defect of the input stream is not also a defect of the yardstick.  It must
+        hold every evaluated channel.
 
     Raises
     ------
@@ -172,6 +177,9 @@ def evaluate(record: MotionRecord, config: EngineConfig = EngineConfig(), warmup
     missing = [c for c in chans if c not in record.channels]
     if missing or not chans:
         raise InputError(f"{record.source or 'record'}: no channel(s) {missing or chans} to evaluate")
+    if truth is not None and any(c not in truth.channels for c in chans):
+        raise InputError(f"truth {truth.source or 'record'}: no channel(s) "
+                         f"{[c for c in chans if c not in truth.channels]} to score against")
     if len(record) < 2:
         raise InputError(f"{record.source or 'record'}: fewer than 2 samples")
     t = record.time_s
@@ -227,7 +235,8 @@ def evaluate(record: MotionRecord, config: EngineConfig = EngineConfig(), warmup
                 lg.choice_mse.append(mse.method)
     if bar is not None:
         bar.close()
-    results = {c: _score_channel(c, logs[c], record, banks[c], idx, hz, t_count, interp_gap_s)
+    ref = record if truth is None else truth
+    results = {c: _score_channel(c, logs[c], ref, banks[c], idx, hz, t_count, interp_gap_s)
                for c in chans}
     return EvaluationResult(record.source, hz, float(warmup_s), config, results, moments)
 

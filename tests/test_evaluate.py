@@ -78,6 +78,30 @@ def test_evaluate_survives_gaps_nan_and_a_rate_jump():
         assert np.all(np.isfinite(r.selected))
 
 
+def test_the_truth_record_is_the_yardstick_not_the_input():
+    """A sensor with a constant bias b: scored against itself the bias cancels (the mean
+    forecast carries it and so does the truth); scored against the unbiased truth the mean
+    forecast's MSE grows by b^2 (its error e + b, E[e] ~ 0).  The same stream as its own truth
+    changes nothing at all."""
+    rec = sines(700.0, 2.0, seed=4)
+    b = 0.5
+    biased = MotionRecord(rec.time_s, {k: v + b for k, v in rec.channels.items()}, source="test:biased")
+    cfg = EngineConfig(predictors=("mean", "persistence"))
+    own = evaluate(biased, cfg, warmup_s=300.0, channels=["roll_deg"]).channels["roll_deg"]
+    same = evaluate(biased, cfg, warmup_s=300.0, channels=["roll_deg"], truth=biased).channels["roll_deg"]
+    true = evaluate(biased, cfg, warmup_s=300.0, channels=["roll_deg"], truth=rec).channels["roll_deg"]
+    np.testing.assert_array_equal(same.methods["mean"], own.methods["mean"])
+    np.testing.assert_allclose(true.methods["mean"] ** 2, own.methods["mean"] ** 2 + b * b, rtol=0.1)
+    assert np.all(true.methods["mean"] > own.methods["mean"] + 0.1)
+
+
+def test_a_truth_without_the_channel_is_an_input_error():
+    rec = sines(700.0, 2.0)
+    only_heave = MotionRecord(rec.time_s, {"heave_m": rec.channels["heave_m"]})
+    with pytest.raises(InputError, match="no channel.*roll_deg.*to score against"):
+        evaluate(rec, EngineConfig(predictors=("mean",)), warmup_s=300.0, truth=only_heave)
+
+
 def test_record_too_short_is_an_input_error():
     with pytest.raises(InputError, match="too short"):
         evaluate(sines(200.0, 2.0), EngineConfig(predictors=("mean",)), warmup_s=300.0)
