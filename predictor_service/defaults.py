@@ -23,5 +23,7 @@ ISSUE_INTERVAL_S = 1.0
 SELECTOR = "affine"
 #: A longer gap between finite samples of a channel restarts its warm-up, s.
 MAX_GAP_S = 10.0
+#: Fill a dropout shorter than MAX_GAP_S with the bank's own forecast (ChannelBank._bridge).
+BRIDGE_GAPS = True
 #: The service publishes at most one forecast per ship per this much sample time, s.
 CADENCE_S = 1.0

@@ -59,6 +59,8 @@ class EngineConfig:
         A longer gap between finite samples of a channel restarts its warm-up (s).
     channels : tuple of str
         Channels followed (a subset of :data:`~predictor_service.messages.CHANNELS`).
+    bridge_gaps : bool
+        Fill dropouts shorter than ``max_gap_s`` with the bank's forecast (``BankConfig``).
     """
 
     horizon_s: float = defaults.HORIZON_S
@@ -77,6 +79,7 @@ class EngineConfig:
     max_gap_s: float = defaults.MAX_GAP_S
     skill_window_s: float = defaults.SKILL_WINDOW_S
     channels: tuple[str, ...] = CHANNELS
+    bridge_gaps: bool = defaults.BRIDGE_GAPS
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "predictors", tuple(self.predictors))
@@ -97,7 +100,7 @@ class EngineConfig:
         return BankConfig(horizon_s=self.horizon_s, step_s=self.step_s,
                           issue_interval_s=self.issue_interval_s, selector=self.selector,
                           score_window_s=self.score_window_s, skill_window_s=self.skill_window_s,
-                          max_gap_s=self.max_gap_s)
+                          max_gap_s=self.max_gap_s, bridge_gaps=self.bridge_gaps)
 
 
 class ShipEngine:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -414,7 +415,9 @@ def test_a_shared_regrid_changes_no_forecast(monkeypatch):
     x = syn.record.channels["roll_deg"].copy()
     for c in rng.uniform(150.0, 410.0, 10):           # holes of 0.3-3 s, one-sample cells too
         x[(t > c) & (t < c + rng.uniform(0.3, 3.0))] = np.nan
-    bank = ChannelBank.from_names("roll_deg", cfg.predictors, cfg.predictor_params, cfg.bank_config())
+    # the same samples for both: without the bank's own filling of the dropouts
+    bc = dataclasses.replace(cfg.bank_config(), bridge_gaps=False)
+    bank = ChannelBank.from_names("roll_deg", cfg.predictors, cfg.predictor_params, bc)
     alone = {n: make_predictor(n, **dict(cfg.predictor_params.get(n, {})), max_gap_s=cfg.max_gap_s)
              for n in bank.names}
     compared = 0
@@ -429,3 +432,81 @@ def test_a_shared_regrid_changes_no_forecast(monkeypatch):
             assert np.array_equal(f.mean, g.mean) and np.array_equal(f.lower_90, g.lower_90), n
             compared += 1
     assert compared >= 5 * 100 and sum(hits) >= 2 * 100   # vr and kam took burg's cells
+
+
+def _sine_stream(duration_s: float, rate_hz: float, hole: tuple[float, float]):
+    """A 10 s-period sinusoid of amplitude 1 sampled at ``rate_hz``, without the samples in
+    the open interval ``hole`` (start, end)."""
+    t = np.arange(0.0, duration_s, 1.0 / rate_hz)
+    t = t[(t <= hole[0]) | (t >= hole[1])]
+    return t, np.sin(2.0 * np.pi * t / 10.0)
+
+
+def _fed(bank: ChannelBank, name: str = "mean") -> list[tuple[float, float]]:
+    """Record every sample the bank hands its ``name`` predictor."""
+    seen: list[tuple[float, float]] = []
+    p = bank.predictors[name]
+    update = p.update
+
+    def spy(t, v):
+        seen.append((t, v))
+        update(t, v)
+    p.update = spy                                   # type: ignore[method-assign]
+    return seen
+
+
+@pytest.mark.parametrize("rate_hz", [1.0, 10.0])
+def test_a_dropout_is_bridged_with_the_banks_forecast_not_a_straight_line(rate_hz):
+    """A 3 s hole in a sinusoid (its samples lost, no restart): the predictors are fed the
+    missing samples, as the bank's forecast bridged to the sample after the hole -- close to
+    the sinusoid there, unlike the chord from the last sample before to the first after
+    (error up to 1 - cos(3 pi / 10) = 0.41 of the amplitude mid-hole, a closed form).  The
+    score book and the counters see the real samples only."""
+    hole = (300.05, 303.05)
+    t, x = _sine_stream(400.0, rate_hz, hole)
+    bank = ChannelBank.from_names("roll_deg", ["kam"], config=BankConfig())
+    fed = _fed(bank)
+    for tk, xk in zip(t.tolist(), x.tolist()):
+        bank.update(tk, xk)
+    inside = np.array([(tk, v) for tk, v in fed if hole[0] < tk < hole[1]])
+    n_lost = int(round(3.0 * rate_hz))
+    assert len(inside) == n_lost == bank.n_bridged == bank.status()["n_bridged"]
+    truth = np.sin(2.0 * np.pi * inside[:, 0] / 10.0)
+    i0, i1 = np.searchsorted(t, hole[0], side="right") - 1, np.searchsorted(t, hole[1])
+    chord = np.interp(inside[:, 0], t[[i0, i1]], x[[i0, i1]])
+    assert np.abs(inside[:, 1] - truth).max() < 0.05 * np.abs(chord - truth).max()
+    assert bank.n_samples == t.size and len(fed) == t.size + n_lost
+
+
+def test_no_bridge_when_switched_off_in_warm_up_or_after_a_restart():
+    t, x = _sine_stream(400.0, 10.0, (300.05, 303.05))
+    off = ChannelBank.from_names("roll_deg", ["kam"], config=BankConfig(bridge_gaps=False))
+    fed = _fed(off)
+    for tk, xk in zip(t.tolist(), x.tolist()):
+        off.update(tk, xk)
+    assert off.n_bridged == 0 and len(fed) == t.size
+    t, x = _sine_stream(400.0, 10.0, (20.05, 23.05))       # before anything is selected
+    young = ChannelBank.from_names("roll_deg", ["kam"], config=BankConfig())
+    for tk, xk in zip(t.tolist(), x.tolist()):
+        young.update(tk, xk)
+    assert young.n_bridged == 0
+    t, x = _sine_stream(400.0, 10.0, (300.05, 315.05))     # longer than max_gap_s: a restart
+    gap = ChannelBank.from_names("roll_deg", ["kam"], config=BankConfig())
+    for tk, xk in zip(t.tolist(), x.tolist()):
+        gap.update(tk, xk)
+    assert gap.n_bridged == 0 and gap.n_restarts == 1
+
+
+def test_a_lower_input_rate_is_not_taken_for_dropouts():
+    """10 Hz, then 2 Hz from 300 s on without a gap: the first 2 Hz intervals look like four
+    lost samples each, but the input interval is the median of the recent ones, so after a
+    few dozen samples the bank stops bridging."""
+    t = np.concatenate((np.arange(0.0, 300.0, 0.1), np.arange(300.0, 500.0, 0.5)))
+    x = np.sin(2.0 * np.pi * t / 10.0)
+    bank = ChannelBank.from_names("roll_deg", ["kam"], config=BankConfig())
+    after = None
+    for tk, xk in zip(t.tolist(), x.tolist()):
+        bank.update(tk, xk)
+        if after is None and tk >= 350.0:
+            after = bank.n_bridged
+    assert 0 < bank.n_bridged == after <= 4 * 40      # bridged only while the rate changed

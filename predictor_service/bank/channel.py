@@ -50,6 +50,8 @@ most every ``stats_refresh_s`` of sample time.
 from __future__ import annotations
 
 import math
+import statistics
+from collections import deque
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -110,6 +112,10 @@ class BankConfig:
         passed since the last computation (s, default 5; 0 = after every new score).  Over
         1800 s windows a few seconds of staleness changes nothing, and one recomputation
         costs ~5 ms per channel.
+    bridge_gaps : bool
+        Fill a dropout shorter than ``max_gap_s`` (samples lost, not a restart) with the
+        bank's own forecast before the sample that ends it is learnt
+        (:meth:`ChannelBank._bridge`); False: the predictors interpolate it linearly.
     """
 
     horizon_s: float = defaults.HORIZON_S
@@ -124,6 +130,7 @@ class BankConfig:
     interval_min: int = 20
     shrink: bool = True
     stats_refresh_s: float = 5.0
+    bridge_gaps: bool = defaults.BRIDGE_GAPS
 
     def __post_init__(self) -> None:
         n_steps(self.horizon_s, self.step_s)  # ValueError if not a whole number of steps
@@ -167,6 +174,14 @@ class Issue:
     forecasts: dict[str, Prediction]
 
 
+#: An interval between finite samples longer than this many input intervals is a dropout
+#: that ``ChannelBank._bridge`` fills (1.7: one lost sample makes 2, with room for jitter).
+BRIDGE_AFTER = 1.7
+#: The input interval is the median of the last INTERVALS_KEPT intervals between finite
+#: samples, recomputed every INTERVAL_EVERY of them (robust to losses below half the samples
+#: and to symmetric time-stamp jitter; follows a change of rate within ~16 samples).
+INTERVALS_KEPT = 31
+INTERVAL_EVERY = 8
 #: ``shrunk`` marks leads whose combination weight is below this.
 SHRUNK_BELOW = 0.9
 #: Time constant of the exponential weighting (by age) of the errors behind the shrink
@@ -260,8 +275,12 @@ class ChannelBank:
         self.last_time_s: float | None = None
         self._last_finite_t: float | None = None
         self._last_value: float = math.nan
+        self._dt_in: float | None = None      # the input's sample interval (_bridge)
+        self._intervals: deque[float] = deque(maxlen=INTERVALS_KEPT)
+        self._n_iv = 0
         self.n_samples = 0
         self.n_issued = 0
+        self.n_bridged = 0                     # samples filled in by _bridge
 
     @property
     def n_scored_total(self) -> int:
@@ -292,6 +311,8 @@ class ChannelBank:
             restarts = self.n_restarts + 1
             self.reset()
             self.n_restarts = restarts
+        if finite and self._last_finite_t is not None:
+            self._bridge(t, v)
         self.last_time_s = t
         self.n_samples += 1
         if finite:
@@ -313,6 +334,49 @@ class ChannelBank:
         nxt = self._next_issue + (math.floor((t - self._next_issue) / dt) + 1.0) * dt
         self._next_issue = nxt if nxt > t else math.nextafter(t, math.inf)
         return self._issue(t)
+
+    def _bridge(self, t: float, v: float) -> None:
+        """Before the finite sample (t, v) is learnt: if samples were lost since the last
+        finite one (a gap of m >= BRIDGE_AFTER input intervals; a longer gap than ``max_gap_s``
+        has restarted the bank already), feed the predictors the m - 1 missing ones as
+        the bank's published forecast from before the gap, bridged to meet v:
+
+            x_k = f(t0 + k d) + (k / m) (v - f(t)),   d = (t - t0) / m,   k = 1 .. m - 1
+
+        (f: the published forecast at t0, the last finite sample).  Left to themselves
+        the predictors would fill the gap with the straight line from x(t0) to v, and
+        learn it -- a quarter wave period of a line where the sea had a crest -- and their
+        forecasts carry that false history for as long as their memory (a 2 s hole every
+        60 s: RMSE 1.4-2.0x the intact stream's at 1 Hz, 10 Hz and 20 Hz; bridged
+        1.04-1.09x; 5 % of 1 Hz samples lost at random: 1.35x, bridged 1.07x -- part (d)
+        of benchmarks/predictors.py, benchmarks/README.md).  The score book and the noise estimate see real samples
+        only.  Needs a selected method (after warm-up).  The input interval d_in is the
+        median of the recent intervals (INTERVALS_KEPT): an average would be pulled up by
+        the losses themselves (and then the next single loss, 2 d_in, would go unbridged)
+        and down by heavy time-stamp jitter (false bridges)."""
+        t0 = self._last_finite_t
+        assert t0 is not None
+        gap = t - t0
+        iv = self._intervals
+        iv.append(gap)
+        self._n_iv += 1
+        if self._n_iv % INTERVAL_EVERY == 0:      # refreshed now and then: a median is dear
+            self._dt_in = statistics.median(iv)
+        d_in = self._dt_in
+        if d_in is None or gap < BRIDGE_AFTER * d_in:   # no sample lost
+            return
+        m = int(round(gap / d_in))
+        if (m < 2 or not self.config.bridge_gaps or gap > self.config.horizon_s
+                or self.in_gap or self.select() is None):
+            return
+        step = gap / m
+        f = self.forecast(step * m, step).mean     # leads d, 2 d, ..., m d = t - t0
+        k = np.arange(1, m)
+        x = f[:-1] + (k / m) * (v - f[-1])
+        for tk, xk in zip((t0 + k * step).tolist(), x.tolist()):
+            for p in self.predictors.values():
+                p.update(tk, xk)
+        self.n_bridged += m - 1
 
     def _forecasts(self, horizon_s: float, step_s: float) -> dict[str, Prediction]:
         """Every predictor's forecast now, by name in bank order (computed longest history
@@ -484,6 +548,7 @@ class ChannelBank:
                 "selected_mse": self.select("mse"), "selector": self.config.selector,
                 "n_samples": self.n_samples, "n_issued": self.n_issued,
                 "n_scored": self.n_scored_total, "n_restarts": self.n_restarts,
+                "n_bridged": self.n_bridged,
                 "last_time_s": self.last_time_s, "noise_sd": self.noise.estimate()}
         return channel_status(self.names, [self.predictors[n].ready for n in self.names],
                               st.n_scored, st.rmse, self.book.eprime_windows(st.rows, self._win_n),
