@@ -12,6 +12,7 @@ Run from the repository root::
     python benchmarks/predictors.py --only matrix --matrix sample    # 25 rows: each rate x noise once
     python benchmarks/predictors.py --only matrix --matrix full --jobs 2   # every row, hours
     python benchmarks/predictors.py --only matrix --matrix sample --rows '5 Hz' --seeds 1,2,3,4
+    python benchmarks/predictors.py --only defects   # dropouts and time-stamp errors, ~6 min
 
 It prints three tables and writes everything as JSON (default
 ``benchmarks/results/predictors.json``, or ``--json OUT``).
@@ -46,7 +47,17 @@ It prints three tables and writes everything as JSON (default
     pooled MSE and the mean coverage: one hour's ratio carries a few per cent of sampling
     noise and its coverage about +-1 %, so a row at 1.10-1.11 or 0.92-0.93 on one seed may
     meet the target in expectation, or not; the pooled row says which.
-    Not covered: real sensors' coloured or non-Gaussian noise, dropouts, time-stamp jitter.
+    Not covered: real sensors' coloured or non-Gaussian noise (dropouts and time-stamp
+    errors: part d).
+(d) Stream defects (``--only defects``): three matrix rows (1, 10, 20 Hz, Seapath-class
+    noise) as a receiver gets them with time stamps off by N(0, 2 ms) -- what the bundled
+    Seapath logs show -- or 20 ms, 5 % of the samples lost at random, a 2 s hole every 60 s,
+    and all of them at once; the engine sees the degraded stream and is scored against the
+    intact one.  The ratio is to the intact stream's floor (a lower bound for a stream with
+    samples missing: the ratio to that stream's own floor is smaller), and "vs clean" to the
+    same row's RMSE without the defect, i.e. what the defect costs.  Not covered: time-stamp
+    errors that drift (a clock offset), or that correlate with the motion; burst losses of
+    other lengths; one realisation only (a few per cent of sampling noise per row).
 (b) Real data: the Seapath records in ``data/seapath/`` (RVIB N. B. Palmer, 1 Hz, ~10 min;
     120 s warm-up because they are short), RMSE/std per channel and lead of the selected
     forecasts against the mean and persistence baselines and the best single method.
@@ -62,14 +73,21 @@ It prints three tables and writes everything as JSON (default
 
 from __future__ import annotations
 
-import argparse
-import json
-import sys
-import time
-from concurrent.futures import ProcessPoolExecutor
-from pathlib import Path
+import os
 
-import numpy as np
+# one BLAS thread, as ``predictor-service`` runs (predictor_service/cli.py): with two, the
+# VR/KAM matrix updates spin a second core and process CPU time counts it
+for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_v, "1")
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from concurrent.futures import ProcessPoolExecutor  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -137,7 +155,53 @@ def matrix_rows(which: str) -> list[tuple]:
     return rows
 
 
-def bench_matrix_row(row: tuple, duration_s: float, seed: int, config: EngineConfig) -> dict:
+#: Part (d), stream defects: (label, time-stamp error sd s, fraction of samples lost at random,
+#: (hole s, every s) or None).  2 ms is what real time stamps do: the bundled Seapath logs'
+#: scatter about a regular 1 Hz clock with sd 1.1 and 1.9 ms, at most 4 ms
+#: (``data/seapath/README.md``; computed in ``DEFECTS_NOTE``).  The other sizes are stress
+#: levels with no source behind them: a lost sentence loses all three channels.
+DEFECTS = [
+    ("clean", 0.0, 0.0, None),
+    ("time stamps sd 2 ms (Seapath log)", 0.002, 0.0, None),
+    ("time stamps sd 20 ms", 0.020, 0.0, None),
+    ("5 % of samples lost", 0.0, 0.05, None),
+    ("a 2 s hole every 60 s", 0.0, 0.0, (2.0, 60.0)),
+    ("2 ms + 5 % + 2 s holes", 0.002, 0.05, (2.0, 60.0)),
+]
+DEFECTS_NOTE = ("time-stamp error of the bundled Seapath logs about a fitted regular clock: "
+                "nbp1406_s330 sd 1.9 ms (-3.0..+4.0), nbp1406_seap sd 1.1 ms (-2.6..+3.1)")
+#: The seas of part (d): a matrix row at each of 1, 10 and 20 Hz with Seapath-class noise.
+DEFECT_SEAS = [
+    ("SS6 90 deg 1 Hz, 3 cm / 0.02 deg", 6, 90.0, 1.0, _ABS["3cm"], None),
+    ("SS5 150 deg 10 Hz, 1 cm / 0.01 deg", 5, 150.0, 10.0, _ABS["1cm"], None),
+    ("SS6 135 deg 20 Hz, 3 cm / 0.02 deg", 6, 135.0, 20.0, _ABS["3cm"], None),
+]
+
+
+def degrade(record, defect: tuple, seed: int):
+    """``record`` as a receiver would get it with ``defect`` (see DEFECTS): every time stamp
+    off by N(0, sd) (clipped at 3 sd; samples stay in arrival order, so one stamped before
+    its predecessor is dropped by the engine as stale), samples lost at random, and holes."""
+    from predictor_service.motion import MotionRecord
+
+    _, sd, lost, holes = defect
+    rng = np.random.default_rng(10_000 + seed)
+    t = record.time_s
+    keep = rng.random(t.size) >= lost
+    if holes is not None:
+        hole_s, every_s = holes
+        phase = (t - t[0] - rng.uniform(0.0, every_s)) % every_s
+        keep &= phase >= hole_s
+    stamps = t + np.clip(rng.normal(0.0, sd, t.size), -3.0 * sd, 3.0 * sd) if sd > 0 else t
+    return MotionRecord(stamps[keep], {c: v[keep] for c, v in record.channels.items()},
+                        source=f"{record.source} + {defect[0]}")
+
+
+def bench_matrix_row(row: tuple, duration_s: float, seed: int, config: EngineConfig,
+                     defect: tuple | None = None) -> dict:
+    """One matrix row; with ``defect`` (part d) the engine sees the degraded stream and is
+    scored against the intact one (the floor stays that of the intact stream: no linear
+    predictor does better with fewer samples, and mis-stamped samples carry the same values)."""
     from predictor_service.sea import Condition
     from predictor_service.sea.seastates import SeaState
 
@@ -149,11 +213,14 @@ def bench_matrix_row(row: tuple, duration_s: float, seed: int, config: EngineCon
         noise = {c: NOISE_FRACTION * clean.std(c) for c in CHANNELS}
     syn = synthesize(ss, heading_deg=hd, speed_kn=SPEED_KN, duration_s=duration_s, rate_hz=rate,
                      seed=seed, noise=SensorNoise(**noise), swell=sw)
+    seen = syn.record if defect is None else degrade(syn.record, defect, seed)
     t0 = time.process_time()
-    res = evaluate(syn.record, config, warmup_s=600.0)
+    res = evaluate(seen, config, warmup_s=600.0, truth=syn.record)
     H = np.array(HORIZONS_S)
     out = {"label": label, "sea_state": ss, "heading_deg": hd, "rate_hz": rate, "noise": noise,
            "swell": swell, "eval_cpu_s": time.process_time() - t0, "channels": {}}
+    if defect is not None:
+        out.update(defect=defect[0], samples_seen=len(seen), samples=len(syn.record))
     for c, r in res.channels.items():
         try:
             floor = floor_rmse(lambda lags, c=c: syn.autocovariance(c, lags), 1.0 / rate, WINDOW_S, H)
@@ -172,8 +239,37 @@ def bench_matrix_row(row: tuple, duration_s: float, seed: int, config: EngineCon
     return out
 
 
-def _matrix_worker(row, duration_s, seed, overrides):
-    return bench_matrix_row(row, duration_s, seed, EngineConfig(**overrides))
+def _matrix_worker(row, duration_s, seed, overrides, defect=None):
+    return bench_matrix_row(row, duration_s, seed, EngineConfig(**overrides), defect)
+
+
+def bench_defects(duration_s: float, seed: int, overrides: dict, jobs: int) -> list[dict]:
+    """Part (d): every DEFECT_SEAS row with every DEFECTS entry, on one realisation."""
+    with ProcessPoolExecutor(max_workers=max(1, jobs)) as ex:
+        futs = [ex.submit(_matrix_worker, r, duration_s, seed, overrides, d)
+                for r in DEFECT_SEAS for d in DEFECTS]
+        return [f.result() for f in futs]
+
+
+def print_defects(rows: list[dict]) -> None:
+    print("\n(d) Stream defects: RMSE / floor of the intact stream, worst channel per lead; "
+          "'vs clean': / the same row without the defect; coverage of the 90 % intervals, min-max")
+    print(f"    ({DEFECTS_NOTE})")
+    hdr = " ".join(f"{h:>5g}s" for h in HORIZONS_S)
+    print(f"  {'row / defect':<58} {'seen':>5} {hdr}  {'vs clean':>8} {'coverage':>11}")
+    clean: dict[str, np.ndarray] = {}
+    for r in rows:
+        chans = r["channels"].values()
+        worst = np.max([c["selected_over_floor"] for c in chans], axis=0)
+        sel = {k: np.asarray(c["selected_over_floor"]) for k, c in r["channels"].items()}
+        if r["defect"] == "clean":
+            clean = sel
+            print(f"  {r['label']}")
+        rel = max(float(np.max(v / clean[k])) for k, v in sel.items()) if clean else float("nan")
+        cov = [c["coverage_90"] for c in chans]
+        seen = r["samples_seen"] / r["samples"]
+        print(f"    {r['defect']:<56} {seen:>5.0%} " + " ".join(f"{v:>6.3f}" for v in worst)
+              + f"  {rel:>8.3f} {min(cov):>5.3f}-{max(cov):.3f}")
 
 
 def bench_matrix(which: str, duration_s: float, seed: int, overrides: dict, jobs: int,
@@ -568,7 +664,7 @@ def main(argv=None) -> int:
     ap.add_argument("--matrix", choices=("issue", "sample", "full"), default="issue",
                     help="part (m)'s rows: issue 12's (default), a 25-row sample of the full "
                          "matrix (every rate x noise pair once), or every combination")
-    ap.add_argument("--only", choices=("floor", "seapath", "cost", "rates", "matrix"), action="append",
+    ap.add_argument("--only", choices=("floor", "seapath", "cost", "rates", "matrix", "defects"), action="append",
                     help="run only these parts (repeatable)")
     ap.add_argument("--seed", type=int, default=1, help="the synthetic seas' seed (default 1)")
     ap.add_argument("--seeds", default=None,
@@ -589,13 +685,17 @@ def main(argv=None) -> int:
     ap.add_argument("--predictor-params", default=None, metavar="JSON",
                     help='keyword arguments per predictor for a trial, e.g. '
                          '\'{"burg": {"model_dt_s": 0.25}}\'')
+    ap.add_argument("--no-bridge", action="store_true",
+                    help="trial: predictors interpolate dropouts linearly instead of the bank "
+                         "filling them with its forecast (EngineConfig.bridge_gaps = False)")
     ap.add_argument("--json", default=None,
                     help="where to write the results (default benchmarks/results/predictors.json; "
                          "predictors_matrix.json for --only matrix)")
     args = ap.parse_args(argv)
     parts = args.only or ["floor", "seapath", "cost"]
     if args.json is None:   # the matrix alone must not overwrite the main results
-        name = {("matrix",): "predictors_matrix.json", ("rates",): "predictors_rates.json"}.get(
+        name = {("matrix",): "predictors_matrix.json", ("rates",): "predictors_rates.json",
+                ("defects",): "predictors_defects.json"}.get(
             tuple(parts), "predictors.json")
         args.json = str(ROOT / "benchmarks" / "results" / name)
     overrides = {}
@@ -603,6 +703,8 @@ def main(argv=None) -> int:
         overrides["score_window_s"] = args.score_window_s
     if args.predictors:
         overrides["predictors"] = tuple(p.strip() for p in args.predictors.split(",") if p.strip())
+    if args.no_bridge:
+        overrides["bridge_gaps"] = False
     if args.predictor_params:
         try:
             overrides["predictor_params"] = json.loads(args.predictor_params)
@@ -617,6 +719,7 @@ def main(argv=None) -> int:
     out: dict = {"config": {"predictors": list(config.predictors), "horizon_s": config.horizon_s,
                             "step_s": config.step_s, "score_window_s": config.score_window_s,
                             "skill_window_s": config.skill_window_s, "selector": config.selector,
+                            "bridge_gaps": config.bridge_gaps,
                             "predictor_params": {k: dict(v) for k, v in config.predictor_params.items()}},
                  "quick": args.quick, "horizons_s": list(HORIZONS_S)}
     if "floor" in parts:
@@ -646,6 +749,9 @@ def main(argv=None) -> int:
         if len(seeds) > 1:
             out["matrix_pooled"] = pool_matrix(out["matrix"])
             print_matrix_pooled(out["matrix_pooled"])
+    if "defects" in parts:
+        out["defects"] = bench_defects(1200.0 if args.quick else 3600.0, args.seed, overrides, args.jobs)
+        print_defects(out["defects"])
     if "seapath" in parts:
         out["seapath"] = bench_seapath(config)
         print_seapath(out["seapath"])
