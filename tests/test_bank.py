@@ -478,6 +478,23 @@ def test_a_dropout_is_bridged_with_the_banks_forecast_not_a_straight_line(rate_h
     assert bank.n_samples == t.size and len(fed) == t.size + n_lost
 
 
+def test_a_dropout_marked_by_nan_samples_is_bridged_too():
+    """A sensor that keeps sending, with NaN for 3 s: the same bridge as for lost samples
+    (the NaN samples' times must not block the bridged ones)."""
+    t = np.arange(0.0, 400.0, 0.1)
+    x = np.sin(2.0 * np.pi * t / 10.0)
+    hole = (t > 300.05) & (t < 303.05)
+    x[hole] = np.nan
+    bank = ChannelBank.from_names("roll_deg", ["kam"], config=BankConfig())
+    fed = _fed(bank)
+    for tk, xk in zip(t.tolist(), x.tolist()):
+        bank.update(tk, xk)
+    inside = np.array([(tk, v) for tk, v in fed if 300.05 < tk < 303.05])
+    assert len(inside) == hole.sum() == bank.n_bridged
+    assert np.abs(inside[:, 1] - np.sin(2.0 * np.pi * inside[:, 0] / 10.0)).max() < 0.02
+    assert bank.n_samples == t.size
+
+
 def test_no_bridge_when_switched_off_in_warm_up_or_after_a_restart():
     t, x = _sine_stream(400.0, 10.0, (300.05, 303.05))
     off = ChannelBank.from_names("roll_deg", ["kam"], config=BankConfig(bridge_gaps=False))

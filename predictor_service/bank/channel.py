@@ -320,10 +320,10 @@ class ChannelBank:
             self._last_finite_t = t
             self._last_value = v
             self.book.observe(t, v)
+        if not finite:     # the predictors learn nothing from it (the order is kept here), so
+            return None    # a dropout marked by NaN samples can still be bridged (_bridge)
         for p in self.predictors.values():
             p.update(t, v)
-        if not finite:
-            return None
         if self._next_issue is None:
             self._next_issue = t
         if t < self._next_issue:
