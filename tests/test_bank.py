@@ -527,3 +527,63 @@ def test_a_lower_input_rate_is_not_taken_for_dropouts():
         if after is None and tk >= 350.0:
             after = bank.n_bridged
     assert 0 < bank.n_bridged == after <= 4 * 40      # bridged only while the rate changed
+
+
+def test_a_flat_forecast_bridges_a_dropout_with_the_straight_line():
+    """Pinned at both ends, the bridge of a forecast without skill (the flat mean: the
+    only method of this bank) is the chord between the samples around the dropout."""
+    hole = (300.05, 303.05)
+    t, x = _sine_stream(400.0, 10.0, hole)
+    bank = ChannelBank.from_names("roll_deg", ["mean"], config=BankConfig())
+    fed = _fed(bank)
+    for tk, xk in zip(t.tolist(), x.tolist()):
+        bank.update(tk, xk)
+    inside = np.array([(tk, v) for tk, v in fed if hole[0] < tk < hole[1]])
+    i0, i1 = np.searchsorted(t, hole[0], side="right") - 1, np.searchsorted(t, hole[1])
+    np.testing.assert_allclose(inside[:, 1], np.interp(inside[:, 0], t[[i0, i1]], x[[i0, i1]]), atol=1e-9)
+
+
+def test_the_shared_regrid_forgets_a_stream_after_a_reset():
+    """Reset, then a different stream on the same time stamps: the first forecasts must not
+    take the old stream's cells from the memo (each equals the same predictor fed alone)."""
+    rng = np.random.default_rng(3)
+    t = np.arange(0.0, 200.0, 0.1)
+    names = ["kam", "burg"]
+    bank = ChannelBank.from_names("roll_deg", names, config=BankConfig(bridge_gaps=False))
+    for tk, xk in zip(t.tolist(), np.sin(0.6 * t).tolist()):   # up to the first shared re-grid
+        issue = bank.update(tk, xk)
+        if issue is not None and bank.predictors["kam"].ready:
+            break
+    bank.reset()           # the new stream's first re-grid comes at the same time stamp
+    alone = {n: make_predictor(n) for n in bank.names}
+    x = np.sin(0.9 * t + 1.0) + 0.05 * rng.standard_normal(t.size)
+    compared = 0
+    for tk, xk in zip(t.tolist(), x.tolist()):
+        issue = bank.update(tk, xk)
+        for p in alone.values():
+            p.update(tk, xk)
+        if issue is not None:
+            for n, f in issue.forecasts.items():
+                assert np.array_equal(f.mean, alone[n].forecast(20.0, 0.5).mean), n
+                compared += 1
+    assert compared >= 3 * 150                     # kam, burg, mean
+
+
+@pytest.mark.parametrize("protocol", [0, 2, 5])
+def test_a_pickled_bank_goes_on_as_the_original(protocol):
+    """Any pickle protocol: the copy forecasts what the original does (the shared re-grid
+    is a cache and travels empty)."""
+    import pickle
+
+    t = np.arange(0.0, 260.0, 0.1)
+    x = np.sin(0.6 * t) + 0.3 * np.sin(1.3 * t)
+    bank = ChannelBank.from_names("roll_deg", ["kam", "burg"], config=BankConfig())
+    for tk, xk in zip(t[:2000].tolist(), x[:2000].tolist()):
+        bank.update(tk, xk)
+    copy = pickle.loads(pickle.dumps(bank, protocol=protocol))
+    for tk, xk in zip(t[2000:].tolist(), x[2000:].tolist()):
+        a, b = bank.update(tk, xk), copy.update(tk, xk)
+        assert (a is None) == (b is None)
+        if a is not None:
+            assert all(np.array_equal(a.forecasts[n].mean, b.forecasts[n].mean) for n in a.forecasts)
+    assert np.array_equal(bank.forecast().mean, copy.forecast().mean)

@@ -290,7 +290,7 @@ class ChannelBank:
     def reset(self) -> None:
         """Back to the freshly constructed state (predictors reset, scores dropped)."""
         for p in self.predictors.values():
-            p.reset()
+            p.reset()            # (a gridded predictor's reset also empties the shared CellMemo)
         self._clear()
         self.n_restarts = 0
 
@@ -339,11 +339,16 @@ class ChannelBank:
         """Before the finite sample (t, v) is learnt: if samples were lost since the last
         finite one (a gap of m >= BRIDGE_AFTER input intervals; a longer gap than ``max_gap_s``
         has restarted the bank already), feed the predictors the m - 1 missing ones as
-        the bank's published forecast from before the gap, bridged to meet v:
+        the bank's published forecast from before the gap, bridged to meet both ends:
 
-            x_k = f(t0 + k d) + (k / m) (v - f(t)),   d = (t - t0) / m,   k = 1 .. m - 1
+            x_k = f(t0 + k d) + (1 - k/m) (x(t0) - f(t0)) + (k/m) (v - f(t)),
+            d = (t - t0) / m,   k = 1 .. m - 1
 
-        (f: the published forecast at t0, the last finite sample).  Left to themselves
+        (f: the published forecast at t0, the last finite sample; at lead 0 it is the
+        mean baseline's level moved toward x(t0) by the first lead's shrink weight, as the
+        method's own forecast starts from x(t0)).  Pinned at both ends, a forecast that has no skill yet (shrunk
+        to the flat mean in the first minutes after warm-up) gives the straight line, not
+        values halfway to the mean.  Left to themselves
         the predictors would fill the gap with the straight line from x(t0) to v, and
         learn it -- a quarter wave period of a line where the sea had a crest -- and their
         forecasts carry that false history for as long as their memory (a 2 s hole every
@@ -370,9 +375,12 @@ class ChannelBank:
                 or self.in_gap or self.select() is None):
             return
         step = gap / m
-        f = self.forecast(step * m, step).mean     # leads d, 2 d, ..., m d = t - t0
+        comp = self.forecast(step * m, step)          # leads d, 2 d, ..., m d = t - t0
+        f, x0 = comp.mean, self._last_value
+        mu = float(self.predictors[MEAN].forecast(step, step).mean[0])
+        f0 = mu + float(comp.weight[0]) * (x0 - mu)   # the published value at lead 0
         k = np.arange(1, m)
-        x = f[:-1] + (k / m) * (v - f[-1])
+        x = f[:-1] + (1.0 - k / m) * (x0 - f0) + (k / m) * (v - f[-1])
         for tk, xk in zip((t0 + k * step).tolist(), x.tolist()):
             for p in self.predictors.values():
                 p.update(tk, xk)

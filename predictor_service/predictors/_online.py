@@ -132,6 +132,8 @@ class GridPredictor:
         self._w_var = 0.0
         self._rc: RawCorrection | None = None  # first-lead correction (cell-averaged input only)
         self._rc_checked = False
+        if self._cells is not None:   # a new stream may repeat the old one's times: forget its cells
+            self._cells.clear()
         self._init_model()
 
     def reset(self) -> None:

@@ -256,6 +256,10 @@ class CellMemo:
     """
 
     def __init__(self) -> None:
+        self.clear()
+
+    def clear(self) -> None:
+        """Forget the held cells (a predictor of the bank restarted)."""
         self._key: tuple[float, float] | None = None
         self._values = _EMPTY
         self._t_first = math.inf              # first sample of the buffer they came from
@@ -272,11 +276,8 @@ class CellMemo:
         values.flags.writeable = False
         self._values = values
 
-    def __getstate__(self) -> dict:
-        return {}
-
-    def __setstate__(self, state: dict) -> None:
-        self.__init__()   # type: ignore[misc]
+    def __reduce__(self):
+        return (CellMemo, ())                 # pickled empty, by every protocol
 
 
 class RawBuffer:
