@@ -353,7 +353,7 @@ class ChannelBank:
         learn it -- a quarter wave period of a line where the sea had a crest -- and their
         forecasts carry that false history for as long as their memory (a 2 s hole every
         60 s: RMSE 1.4-2.0x the intact stream's at 1 Hz, 10 Hz and 20 Hz; bridged
-        1.04-1.09x; 5 % of 1 Hz samples lost at random: 1.35x, bridged 1.07x -- part (d)
+        1.04-1.07x; 5 % of 1 Hz samples lost at random: 1.35x, bridged 1.04x -- part (d)
         of benchmarks/predictors.py, benchmarks/README.md).  The score book and the noise estimate see real samples
         only.  Needs a selected method (after warm-up).  The input interval d_in is the
         median of the recent intervals (INTERVALS_KEPT): an average would be pulled up by
