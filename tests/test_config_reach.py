@@ -14,6 +14,7 @@ from predictor_service.service.config import EngineSettings, ForecastSettings, p
 
 #: a value for every key, none of them a default
 ENGINE = {"selector": "mse", "score_window_s": 777.0, "issue_interval_s": 2.0, "max_gap_s": 33.0,
+          "bridge_gaps": False,
           "channels": ["heave_m", "roll_deg"], "predictors": ["kam", "burg", "mean"],
           "predictor_params": {"burg": {"memory_s": 90.0}}}
 FORECAST = {"horizon_s": 15.0, "step_s": 1.5, "cadence_s": 2.5}
@@ -27,6 +28,7 @@ def test_every_engine_and_forecast_key_reaches_its_object():
     for bank in eng.banks.values():
         bc = bank.config
         assert (bc.selector, bc.score_window_s, bc.issue_interval_s, bc.max_gap_s) == ("mse", 777.0, 2.0, 33.0)
+        assert bc.bridge_gaps is False
         assert (bc.horizon_s, bc.step_s) == (15.0, 1.5)
         assert set(bank.predictors) == {"kam", "burg", "mean"}
         for name, p in bank.predictors.items():
@@ -48,6 +50,7 @@ def test_the_defaults_agree_everywhere_and_come_from_one_place():
         assert obj.skill_window_s == defaults.SKILL_WINDOW_S
     assert (es.selector, es.score_window_s, es.issue_interval_s, es.max_gap_s) == (
         defaults.SELECTOR, defaults.SCORE_WINDOW_S, defaults.ISSUE_INTERVAL_S, defaults.MAX_GAP_S)
+    assert es.bridge_gaps == eng.bridge_gaps == bank.bridge_gaps == via_config.bridge_gaps == defaults.BRIDGE_GAPS
     assert (fs.horizon_s, fs.step_s, fs.cadence_s) == (defaults.HORIZON_S, defaults.STEP_S,
                                                         defaults.CADENCE_S)
     assert via_config.predictors == eng.predictors == defaults.PREDICTORS

@@ -32,6 +32,7 @@ Layout (all tables optional; the defaults serve one ship ``demo`` in zenoh peer 
     score_window_s = 1800.0
     issue_interval_s = 1.0
     max_gap_s = 10.0            # a longer gap restarts warm-up
+    bridge_gaps = true          # a shorter dropout is filled with the bank's own forecast
     [engine.predictor_params.kam]
     order = 8
 
@@ -122,6 +123,7 @@ class EngineSettings:
     score_window_s: float = defaults.SCORE_WINDOW_S
     issue_interval_s: float = defaults.ISSUE_INTERVAL_S
     max_gap_s: float = defaults.MAX_GAP_S
+    bridge_gaps: bool = defaults.BRIDGE_GAPS
     channels: tuple[str, ...] = _key(CHANNELS, custom=True)
 
 
@@ -237,7 +239,7 @@ class ServiceConfig:
                                   issue_interval_s=e.issue_interval_s, selector=e.selector,
                                   predictor_params={k: dict(v) for k, v in e.predictor_params.items()},
                                   score_window_s=e.score_window_s, max_gap_s=e.max_gap_s,
-                                  channels=e.channels)
+                                  bridge_gaps=e.bridge_gaps, channels=e.channels)
         if e.predictors is not None:
             kw["predictors"] = e.predictors
         return EngineConfig(**kw)
