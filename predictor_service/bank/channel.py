@@ -335,39 +335,39 @@ class ChannelBank:
         self._next_issue = nxt if nxt > t else math.nextafter(t, math.inf)
         return self._issue(t)
 
+    def _input_interval(self, gap: float) -> float | None:
+        """Take the interval ``gap`` since the last finite sample; return the input's sample
+        interval: the median of the last INTERVALS_KEPT intervals (an average would be pulled
+        up by the dropouts themselves -- then the next single loss, 2 intervals, would look
+        ordinary -- and down by heavy time-stamp jitter), None until INTERVAL_EVERY are in."""
+        self._intervals.append(gap)
+        self._n_iv += 1
+        if self._n_iv % INTERVAL_EVERY == 0:      # refreshed now and then: a median is dear
+            self._dt_in = statistics.median(self._intervals)
+        return self._dt_in
+
     def _bridge(self, t: float, v: float) -> None:
         """Before the finite sample (t, v) is learnt: if samples were lost since the last
-        finite one (a gap of m >= BRIDGE_AFTER input intervals; a longer gap than ``max_gap_s``
-        has restarted the bank already), feed the predictors the m - 1 missing ones as
-        the bank's published forecast from before the gap, bridged to meet both ends:
+        finite one, at t0 (a gap of m >= BRIDGE_AFTER input intervals d_in; a gap longer than
+        ``max_gap_s`` has restarted the bank already), feed the predictors the m - 1 missing
+        ones as the bank's published forecast f from t0, pinned to the samples at both ends:
 
             x_k = f(t0 + k d) + (1 - k/m) (x(t0) - f(t0)) + (k/m) (v - f(t)),
-            d = (t - t0) / m,   k = 1 .. m - 1
+            d = (t - t0) / m,   k = 1 .. m - 1,
 
-        (f: the published forecast at t0, the last finite sample; at lead 0 it is the
-        mean baseline's level moved toward x(t0) by the first lead's shrink weight, as the
-        method's own forecast starts from x(t0)).  Pinned at both ends, a forecast that has no skill yet (shrunk
-        to the flat mean in the first minutes after warm-up) gives the straight line, not
-        values halfway to the mean.  Left to themselves
-        the predictors would fill the gap with the straight line from x(t0) to v, and
-        learn it -- a quarter wave period of a line where the sea had a crest -- and their
-        forecasts carry that false history for as long as their memory (a 2 s hole every
-        60 s: RMSE 1.4-2.0x the intact stream's at 1 Hz, 10 Hz and 20 Hz; bridged
-        1.04-1.07x; 5 % of 1 Hz samples lost at random: 1.35x, bridged 1.04x -- part (d)
-        of benchmarks/predictors.py, benchmarks/README.md).  The score book and the noise estimate see real samples
-        only.  Needs a selected method (after warm-up).  The input interval d_in is the
-        median of the recent intervals (INTERVALS_KEPT): an average would be pulled up by
-        the losses themselves (and then the next single loss, 2 d_in, would go unbridged)
-        and down by heavy time-stamp jitter (false bridges)."""
+        f(t0) being the mean baseline's level moved toward x(t0) by the first lead's shrink
+        weight (the method's own forecast starts from x(t0)).  So a forecast without skill
+        yet (shrunk to the flat mean after warm-up) gives the straight line, not values
+        halfway to the mean.  Left to themselves the predictors fill the gap with that
+        straight line, and learn it -- a quarter wave period of line where the sea had a
+        crest -- for as long as their memory: a 2 s hole every 60 s cost RMSE 1.4-2.0x the
+        intact stream's at 1, 10 and 20 Hz, bridged 1.04-1.07x; 5 % of 1 Hz samples lost
+        1.35x, bridged 1.04x (part (d) of benchmarks/predictors.py).  The score book and the
+        noise estimate see real samples only.  Needs a selected method (after warm-up)."""
         t0 = self._last_finite_t
         assert t0 is not None
         gap = t - t0
-        iv = self._intervals
-        iv.append(gap)
-        self._n_iv += 1
-        if self._n_iv % INTERVAL_EVERY == 0:      # refreshed now and then: a median is dear
-            self._dt_in = statistics.median(iv)
-        d_in = self._dt_in
+        d_in = self._input_interval(gap)
         if d_in is None or gap < BRIDGE_AFTER * d_in:   # no sample lost
             return
         m = int(round(gap / d_in))
@@ -375,9 +375,9 @@ class ChannelBank:
                 or self.in_gap or self.select() is None):
             return
         step = gap / m
-        comp = self.forecast(step * m, step)          # leads d, 2 d, ..., m d = t - t0
-        f, x0 = comp.mean, self._last_value
-        mu = float(self.predictors[MEAN].forecast(step, step).mean[0])
+        fc = self._forecasts(step * m, step)          # leads d, 2 d, ..., m d = t - t0
+        comp = self.compose(fc, t0)
+        f, x0, mu = comp.mean, self._last_value, float(fc[MEAN].mean[0])
         f0 = mu + float(comp.weight[0]) * (x0 - mu)   # the published value at lead 0
         k = np.arange(1, m)
         x = f[:-1] + (1.0 - k / m) * (x0 - f0) + (k / m) * (v - f[-1])
