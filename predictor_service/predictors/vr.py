@@ -136,15 +136,21 @@ class VolterraPredictor(GridPredictor):
         self._mem = max(self.m_linear, self.m_quad)
         self._zbuf = np.zeros(self._mem)  # last values (normalised), oldest first
         self._n_buf = 0
-        self._theta = np.zeros(d)
-        self._P = np.asfortranarray(self.p0 * np.eye(d))   # upper triangle used (_learn)
+        self._fresh_kernels()
         self._trace_max = self.p0 * d
         self._c = self.center  # frozen normalisation (None until fixed)
         self._s = self.scale
         self._pre: list[float] = []  # raw values while the normalisation is being fixed
+        self.n_restarts = 0  # kernel restarts (re-normalisation or numerical breakdown)
+
+    def _fresh_kernels(self) -> None:
+        """Kernels 0 with covariance p0 I (Fortran order: _learn's BLAS uses its upper
+        triangle), no error variance yet."""
+        d = self.n_params
+        self._theta = np.zeros(d)
+        self._P = np.asfortranarray(self.p0 * np.eye(d))
         self._sig2 = 0.0  # EW mean square of prior one-step errors (raw units)
         self._n_upd = 0
-        self.n_restarts = 0  # kernel restarts (re-normalisation or numerical breakdown)
 
     def _phi(self, lags: np.ndarray) -> np.ndarray:
         """Regressor [1, z_{t-1}..z_{t-m1}, z_{t-i} z_{t-j} (i <= j <= m2)]; lags newest first."""
@@ -195,11 +201,7 @@ class VolterraPredictor(GridPredictor):
         self._push(z)
 
     def _restart_kernels(self) -> None:
-        d = self.n_params
-        self._theta = np.zeros(d)
-        self._P = np.asfortranarray(self.p0 * np.eye(d))
-        self._sig2 = 0.0
-        self._n_upd = 0
+        self._fresh_kernels()
         self.n_restarts += 1
 
     def _renormalise(self, recent: np.ndarray) -> None:
