@@ -12,7 +12,7 @@ Run from the repository root::
     python benchmarks/predictors.py --only matrix --matrix sample    # 25 rows: each rate x noise once
     python benchmarks/predictors.py --only matrix --matrix full --jobs 2   # every row, hours
     python benchmarks/predictors.py --only matrix --matrix sample --rows '5 Hz' --seeds 1,2,3,4
-    python benchmarks/predictors.py --only defects   # dropouts and time-stamp errors, ~6 min
+    python benchmarks/predictors.py --only defects   # dropouts and time-stamp errors, ~7 min
 
 It prints three tables and writes everything as JSON (default
 ``benchmarks/results/predictors.json``, or ``--json OUT``).
@@ -157,9 +157,9 @@ def matrix_rows(which: str) -> list[tuple]:
 
 #: Part (d), stream defects: (label, time-stamp error sd s, fraction of samples lost at random,
 #: (hole s, every s) or None).  2 ms is what real time stamps do: the bundled Seapath logs'
-#: scatter about a regular 1 Hz clock with sd 1.1 and 1.9 ms, at most 4 ms
-#: (``data/seapath/README.md``; computed in ``DEFECTS_NOTE``).  The other sizes are stress
-#: levels with no source behind them: a lost sentence loses all three channels.
+#: scatter about a regular 1 Hz clock (``stamp_scatter``, printed with the table: sd 1.1 and
+#: 1.9 ms, at most 4 ms).  The other sizes are stress levels with no source behind them; a lost
+#: sentence loses all three channels.
 DEFECTS = [
     ("clean", 0.0, 0.0, None),
     ("time stamps sd 2 ms (Seapath log)", 0.002, 0.0, None),
@@ -168,8 +168,22 @@ DEFECTS = [
     ("a 2 s hole every 60 s", 0.0, 0.0, (2.0, 60.0)),
     ("2 ms + 5 % + 2 s holes", 0.002, 0.05, (2.0, 60.0)),
 ]
-DEFECTS_NOTE = ("time-stamp error of the bundled Seapath logs about a fitted regular clock: "
-                "nbp1406_s330 sd 1.9 ms (-3.0..+4.0), nbp1406_seap sd 1.1 ms (-2.6..+3.1)")
+
+
+def stamp_scatter() -> str:
+    """How far the bundled Seapath logs' time stamps fall from a regular clock (a straight
+    line fitted to stamp against sample number): the size behind DEFECTS' 2 ms."""
+    from predictor_service.io import read_motion
+
+    parts = []
+    for path in sorted((ROOT / "data" / "seapath").glob("*.csv")):
+        t = read_motion(path).time_s
+        n = np.arange(t.size)
+        r = (t - np.polyval(np.polyfit(n, t, 1), n)) * 1e3
+        parts.append(f"{path.stem} sd {r.std():.1f} ms ({r.min():+.1f}..{r.max():+.1f})")
+    return "time-stamp error of the bundled Seapath logs about a fitted regular clock: " + ", ".join(parts)
+
+
 #: The seas of part (d): a matrix row at each of 1, 10 and 20 Hz with Seapath-class noise.
 DEFECT_SEAS = [
     ("SS6 90 deg 1 Hz, 3 cm / 0.02 deg", 6, 90.0, 1.0, _ABS["3cm"], None),
@@ -254,7 +268,7 @@ def bench_defects(duration_s: float, seed: int, overrides: dict, jobs: int) -> l
 def print_defects(rows: list[dict]) -> None:
     print("\n(d) Stream defects: RMSE / floor of the intact stream, worst channel per lead; "
           "'vs clean': / the same row without the defect; coverage of the 90 % intervals, min-max")
-    print(f"    ({DEFECTS_NOTE})")
+    print(f"    ({stamp_scatter()})")
     hdr = " ".join(f"{h:>5g}s" for h in HORIZONS_S)
     print(f"  {'row / defect':<58} {'seen':>5} {hdr}  {'vs clean':>8} {'coverage':>11}")
     clean: dict[str, np.ndarray] = {}
